@@ -1,0 +1,149 @@
+"""Frictionless, elastically compliant plane (Siciliano & Villani 1996).
+
+The environment is modelled as a plane through the rest point ``x_o`` with unit
+normal ``n``, which resists penetration with the stiffness matrix
+
+    K = k n n^T,        f = K (x - x_o),
+
+so only the normal component of the deformation is opposed (no friction) and the
+surface is compliant along ``n`` alone.  The contact is unilateral: the plane
+pushes, it never pulls, so ``f = 0`` while the point is outside.  An optional
+normal damping ``c`` adds ``c n n^T v`` while in contact.
+
+Sign convention
+---------------
+``f`` is the force the contact point exerts *on the environment*; the environment
+pushes back on the manipulator with ``-f``, as in the paper's task-space model
+``B(x) x_ddot + n(x, x_dot) = u - f``.  Hence ``f . v`` is the power delivered
+into the surface.
+"""
+
+import numpy as np
+
+NORM_TOLERANCE = 1e-12
+"""Smallest accepted norm of the normal vector before normalisation."""
+
+
+def _nonnegative(value, label, unit):
+    """Return ``value`` as a float, or raise if it is not finite and >= 0."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{label} = {value!r} is not a real number") from None
+    if not (np.isfinite(number) and number >= 0.0):
+        raise ValueError(
+            f"{label} = {number:g} {unit} is out of range: must be finite and >= 0"
+        )
+    return number
+
+
+def _vector3(value, label):
+    """Return ``value`` as a finite float array of shape (3,), or raise."""
+    try:
+        vector = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{label} = {value!r} is not a sequence of 3 numbers") from None
+    if vector.shape != (3,):
+        raise ValueError(f"{label} has shape {vector.shape}: expected 3 components")
+    if not np.all(np.isfinite(vector)):
+        raise ValueError(
+            f"{label} = {vector.tolist()} is out of range: all 3 components must be finite"
+        )
+    return vector
+
+
+class CompliantSurface:
+    """Unilateral, frictionless compliant plane ``f = k n n^T (x - x_o)``.
+
+    Parameters
+    ----------
+    stiffness : float
+        Normal stiffness ``k`` [N/m], finite and >= 0.
+    normal : sequence of 3 floats
+        Normal ``n`` of the undeformed plane, pointing from free space into the
+        environment (penetration is motion along ``+n``).  Finite, with norm
+        > 1e-12; stored normalised as :attr:`normal`.
+    rest_point : sequence of 3 floats
+        Any point ``x_o`` [m] of the undeformed plane.
+    damping : float, optional
+        Normal damping ``c`` [N s/m], finite and >= 0 (default 0).
+    """
+
+    def __init__(self, stiffness, normal, rest_point, damping=0.0):
+        self.stiffness = _nonnegative(stiffness, "stiffness k", "N/m")
+        self.damping = _nonnegative(damping, "damping c", "N s/m")
+        n = _vector3(normal, "normal n")
+        norm = float(np.linalg.norm(n))
+        if norm <= NORM_TOLERANCE:
+            raise ValueError(
+                f"normal n = {n.tolist()} is out of range: "
+                f"its norm must be > {NORM_TOLERANCE:g}"
+            )
+        self.normal = n / norm
+        self.rest_point = _vector3(rest_point, "rest_point x_o")
+
+    def penetration(self, x):
+        """Normal deformation ``delta = n . (x - x_o)`` [m]; positive when penetrating.
+
+        Parameters
+        ----------
+        x : sequence of 3 floats
+            Position of the contact point [m].
+        """
+        return float(self.normal @ (_vector3(x, "position x") - self.rest_point))
+
+    def contact_force(self, x, v=None):
+        """Force ``f`` [N] the contact point exerts on the surface.
+
+        Implements ``f = n max(0, k delta + c delta_dot)`` for ``delta > 0`` and
+        ``f = 0`` otherwise, with ``delta = n . (x - x_o)`` and
+        ``delta_dot = n . v``.  For ``c = 0`` this is the paper's
+        ``f = k n n^T (x - x_o)`` inside the surface.  The clipping at zero keeps
+        the contact unilateral: when the point leaves faster than the surface
+        relaxes, the damper would otherwise pull it back into the surface.
+
+        Parameters
+        ----------
+        x : sequence of 3 floats
+            Position of the contact point [m].
+        v : sequence of 3 floats, optional
+            Velocity of the contact point [m/s]; ``None`` means at rest.
+
+        Returns
+        -------
+        numpy.ndarray, shape (3,)
+            The force; all zeros when not in contact.
+        """
+        delta = self.penetration(x)
+        delta_dot = 0.0 if v is None else float(self.normal @ _vector3(v, "velocity v"))
+        if delta <= 0.0:
+            return np.zeros(3)
+        magnitude = self.stiffness * delta + self.damping * delta_dot
+        if magnitude <= 0.0:
+            return np.zeros(3)
+        return magnitude * self.normal
+
+    def contact_power(self, x, v):
+        """Power ``P = f . v`` [W] delivered into the surface.
+
+        Parameters
+        ----------
+        x : sequence of 3 floats
+            Position of the contact point [m].
+        v : sequence of 3 floats
+            Velocity of the contact point [m/s].
+        """
+        return float(self.contact_force(x, v) @ _vector3(v, "velocity v"))
+
+    def stored_energy(self, x):
+        """Elastic energy ``E = k delta^2 / 2`` [J] for ``delta > 0``, else 0.
+
+        ``contact_force(x)`` (without damping) is the gradient of this energy.
+
+        Parameters
+        ----------
+        x : sequence of 3 floats
+            Position of the contact point [m].
+        """
+        delta = self.penetration(x)
+        return 0.5 * self.stiffness * delta**2 if delta > 0.0 else 0.0

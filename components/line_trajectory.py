@@ -1,0 +1,263 @@
+"""Straight-line task-space trajectory source and its virtual-power bookkeeping.
+
+The desired motion runs along a fixed line, ``x_d(t) = x_start + s(t) u``, with a
+scalar path profile ``s(t)`` (cubic, trapezoidal-velocity or general polynomial).
+Every profile holds ``s(t0)`` before its start time ``t0`` and ``s(t0 + T)`` after
+its end, with zero derivatives.
+
+In the network view of Ryu, Kwon & Hannaford the trajectory generator is an ideal
+flow source: it imposes ``v_d`` regardless of the controller output ``tau`` fed back
+to it as a virtual force ``f_fb``.  The port ``(f_fb, v_d)`` carries virtual energy,
+which :class:`VirtualEnergyMeter` accumulates.
+"""
+
+import numbers
+
+import numpy as np
+from numpy.polynomial import polynomial
+
+NORM_TOLERANCE = 1e-12  # smallest accepted norm of the line direction
+MAX_COEFFICIENTS = 12  # most coefficients accepted by PolynomialProfile
+
+
+def _real(value, label, unit, minimum=None, strict=False, bound=None):
+    """Return ``value`` as a finite float (>= ``minimum``, > if ``strict``), or raise.
+
+    ``bound`` replaces ``minimum`` in the error message.
+    """
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{label} = {value!r} is not a real number") from None
+    valid, requirement = bool(np.isfinite(number)), "finite"
+    if minimum is not None:
+        valid = valid and (number > minimum if strict else number >= minimum)
+        requirement += f" and {'>' if strict else '>='} {bound or f'{minimum:g}'}"
+    if not valid:
+        raise ValueError(f"{label} = {number:g} {unit} is out of range: must be {requirement}")
+    return number
+
+
+def _vector(value, label, size=None):
+    """Return ``value`` as a finite 1-D float array (of length ``size`` if given), or raise."""
+    try:
+        vector = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{label} = {value!r} is not a sequence of numbers") from None
+    if vector.ndim != 1 or (size is not None and vector.size != size):
+        expected = "a 1-D sequence" if size is None else f"{size} components"
+        raise ValueError(f"{label} has shape {vector.shape}: expected {expected}")
+    if not np.all(np.isfinite(vector)):
+        raise ValueError(f"{label} = {vector.tolist()} is out of range: must be all finite")
+    return vector
+
+
+class _PathProfile:
+    """Shared timing of the profiles: duration ``T`` > 0 and start time ``t0`` >= 0.
+
+    Subclasses provide ``_local(e)``, returning ``(s, s_dot, s_ddot, s_dddot)`` at the
+    elapsed time ``e = t - t0`` in ``[0, T]``.
+    """
+
+    def __init__(self, duration, start_time):
+        self.duration = _real(duration, "duration T", "s", minimum=0.0, strict=True)
+        self.start_time = _real(start_time, "start_time t0", "s", minimum=0.0)
+
+    def evaluate(self, t):
+        """Path coordinate and its first three time derivatives at time ``t`` [s].
+
+        Returns the floats ``(s, s_dot, s_ddot, s_dddot)``; outside ``[t0, t0 + T]``
+        the profile holds its end value with zero derivatives.
+        """
+        elapsed = _real(t, "time t", "s") - self.start_time
+        if elapsed < 0.0:
+            return float(self._local(0.0)[0]), 0.0, 0.0, 0.0
+        if elapsed > self.duration:
+            return float(self._local(self.duration)[0]), 0.0, 0.0, 0.0
+        return tuple(float(value) for value in self._local(elapsed))
+
+
+class CubicProfile(_PathProfile):
+    """Rest-to-rest cubic ``s = 3 L tau^2 - 2 L tau^3``, ``tau = (t - t0) / T``.
+
+    This is Ider's naive law ``s = 3 L t^2 / T^2 - 2 L t^3 / T^3``: ``s`` goes from 0
+    to ``L`` with zero velocity at both ends (the acceleration jumps at the ends).
+
+    Parameters
+    ----------
+    length : float
+        Path length ``L`` [m], finite and >= 0.
+    duration : float
+        Duration ``T`` [s], finite and > 0.
+    start_time : float, optional
+        Start time ``t0`` [s], finite and >= 0 (default 0).
+    """
+
+    def __init__(self, length, duration, start_time=0.0):
+        super().__init__(duration, start_time)
+        self.length = _real(length, "length L", "m", minimum=0.0)
+
+    def _local(self, elapsed):
+        L, T = self.length, self.duration
+        tau = elapsed / T
+        return (L * (3.0 * tau**2 - 2.0 * tau**3), 6.0 * L / T * (tau - tau**2),
+                6.0 * L / T**2 * (1.0 - 2.0 * tau), -12.0 * L / T**3)
+
+
+class TrapezoidalProfile(_PathProfile):
+    """Trapezoidal velocity: accelerate for ``t_a``, cruise at ``v_max``, decelerate.
+
+    With constant acceleration ``a = v_max / t_a`` the area under the velocity is
+    ``L = v_max (T - t_a)``, hence ``t_a = T - L / v_max``.  Reaching ``L`` needs
+    ``v_max >= L / T``; if ``v_max >= 2 L / T`` there is no cruise phase and the
+    profile is triangular with peak ``2 L / T`` and ``t_a = T / 2``.  The jerk of this
+    profile is a train of impulses at the corners; the jerk output omits them and is 0.
+
+    Parameters
+    ----------
+    length : float
+        Path length ``L`` [m], finite and >= 0.
+    duration : float
+        Duration ``T`` [s], finite and > 0.
+    max_velocity : float
+        Velocity limit ``v_max`` [m/s], finite and >= ``L / T``.
+    start_time : float, optional
+        Start time ``t0`` [s], finite and >= 0 (default 0).
+
+    Attributes
+    ----------
+    peak_velocity : float
+        Cruise velocity actually reached, ``min(v_max, 2 L / T)`` [m/s].
+    acceleration_time : float
+        Duration ``t_a`` [s] of the acceleration (and of the deceleration) phase.
+    acceleration : float
+        ``a = peak_velocity / t_a`` [m/s^2]; ``inf`` if ``v_max = L / T`` (``t_a = 0``).
+    """
+
+    def __init__(self, length, duration, max_velocity, start_time=0.0):
+        super().__init__(duration, start_time)
+        self.length = _real(length, "length L", "m", minimum=0.0)
+        L, T = self.length, self.duration
+        self.max_velocity = _real(max_velocity, "max_velocity v_max", "m/s",
+                                  minimum=L / T, bound=f"L/T = {L / T:g} m/s")
+        if self.max_velocity >= 2.0 * L / T:
+            self.peak_velocity, self.acceleration_time = 2.0 * L / T, T / 2.0
+        else:
+            self.peak_velocity = self.max_velocity
+            self.acceleration_time = max(0.0, T - L / self.max_velocity)
+        t_a = self.acceleration_time
+        self.acceleration = self.peak_velocity / t_a if t_a > 0.0 else np.inf
+
+    def _local(self, elapsed):
+        L, T, t_a, a, v_p = (self.length, self.duration, self.acceleration_time,
+                             self.acceleration, self.peak_velocity)
+        if elapsed < t_a:
+            return 0.5 * a * elapsed**2, a * elapsed, a, 0.0
+        if elapsed <= T - t_a:
+            return v_p * (elapsed - 0.5 * t_a), v_p, 0.0, 0.0
+        remaining = T - elapsed
+        return L - 0.5 * a * remaining**2, a * remaining, -a, 0.0
+
+
+class PolynomialProfile(_PathProfile):
+    """Polynomial law ``s(t) = sum_i c_i (t - t0)^i`` for ``0 <= t - t0 <= T``.
+
+    Covers e.g. Ider's sixth-order laws consistent with flexible-joint dynamics
+    (eqs. 37 and 47).  Before ``t0`` the profile holds ``c_0``; after ``t0 + T`` it
+    holds ``s(t0 + T)``, even if the polynomial's derivatives are nonzero there.
+
+    Parameters
+    ----------
+    coefficients : sequence of floats
+        ``c_0, c_1, ...``: 1 to 12 finite numbers, lowest order first.
+    duration : float
+        Duration ``T`` [s], finite and > 0.
+    start_time : float, optional
+        Start time ``t0`` [s], finite and >= 0 (default 0).
+    """
+
+    def __init__(self, coefficients, duration, start_time=0.0):
+        super().__init__(duration, start_time)
+        c = _vector(coefficients, "coefficients c")
+        if not 1 <= c.size <= MAX_COEFFICIENTS:
+            raise ValueError(f"coefficients c has {c.size} entries: "
+                             f"must be 1 to {MAX_COEFFICIENTS} finite numbers")
+        self.coefficients = c
+        self._derivatives = [polynomial.polyder(c, order) for order in range(1, 4)]
+
+    def _local(self, elapsed):
+        return [polynomial.polyval(elapsed, c) for c in (self.coefficients, *self._derivatives)]
+
+
+class LineTrajectory:
+    """Desired motion along a line: ``x_d = x_start + s(t) u``, ``v_d = s_dot u``, ...
+
+    Parameters
+    ----------
+    start : sequence of floats
+        Start point ``x_start``: 1 to 3 finite task coordinates.
+    direction : sequence of floats
+        Direction ``u`` of the line, same length as ``start``, finite with norm
+        > 1e-12; stored normalised as :attr:`direction`.
+    profile : CubicProfile, TrapezoidalProfile or PolynomialProfile
+        Path profile ``s(t)``; any object with the same ``evaluate(t)`` works.
+    """
+
+    def __init__(self, start, direction, profile):
+        self.start = _vector(start, "start x_start")
+        if not 1 <= self.start.size <= 3:
+            raise ValueError(f"start x_start has {self.start.size} coordinates: must have 1 to 3")
+        u = _vector(direction, "direction u")
+        if u.size != self.start.size:
+            raise ValueError(f"direction u has {u.size} coordinates but start x_start has "
+                             f"{self.start.size}: they must have the same length")
+        norm = float(np.linalg.norm(u))
+        if norm <= NORM_TOLERANCE:
+            raise ValueError(f"direction u = {u.tolist()} is out of range: "
+                             f"its norm must be > {NORM_TOLERANCE:g}")
+        self.direction = u / norm
+        self.profile = profile
+
+    def evaluate(self, t):
+        """Desired ``(x_d, v_d, a_d, j_d)`` at time ``t`` [s], each an array of shape (n,).
+
+        ``x_d = x_start + s u`` and ``v_d, a_d, j_d`` = ``s_dot u, s_ddot u, s_dddot u``.
+        """
+        s, s_dot, s_ddot, s_dddot = self.profile.evaluate(t)
+        u = self.direction
+        return self.start + s * u, s_dot * u, s_ddot * u, s_dddot * u
+
+
+class VirtualEnergyMeter:
+    """Energy delivered by an ideal flow source (the trajectory generator) against the
+    virtual feedback force ``f_fb``.
+
+    ``P(t) = sum_i f_fb_i v_d_i`` and
+    ``E(t_{k+1}) = E(t_k) + f_fb(t_k) . (x_d(t_{k+1}) - x_d(t_k))``, i.e. the exact
+    integral of ``P`` over a communication step when ``f_fb`` is held constant
+    (zero-order hold) over the step and ``x_d`` is the exact source trajectory.
+
+    Parameters
+    ----------
+    n : int
+        Number of coordinates of the port, >= 1.  The accumulated energy ``E`` [J]
+        is :attr:`energy`, initially 0.
+    """
+
+    def __init__(self, n):
+        if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
+            raise ValueError(f"dimension n = {n!r} is out of range: must be an integer >= 1")
+        self.n = int(n)
+        self.energy = 0.0
+
+    def power(self, force, velocity):
+        """Virtual power ``P = f_fb . v_d`` [W]."""
+        f = _vector(force, "force f_fb", self.n)
+        return float(f @ _vector(velocity, "velocity v_d", self.n))
+
+    def advance(self, force, x_before, x_after):
+        """Add ``f_fb . (x_after - x_before)`` to :attr:`energy`; return the new energy [J]."""
+        f = _vector(force, "force f_fb", self.n)
+        step = _vector(x_after, "x_after", self.n) - _vector(x_before, "x_before", self.n)
+        self.energy += float(f @ step)
+        return self.energy

@@ -1,0 +1,10 @@
+"""The FMU definitions of manipulator-cosim: one pythonfmu slave script per FMU.
+
+:data:`FMU_SCRIPTS` maps each FMU's model identifier to its script. Scripts have unique
+file names (pythonfmu imports a script as a top-level module by its file name, so two
+FMUs built from scripts of the same name would collide in one process).
+"""
+FMU_SCRIPTS = {
+    "CompliantSurface": "compliant_surface_fmu.py",
+    "LineTrajectory": "line_trajectory_fmu.py",
+}

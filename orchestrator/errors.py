@@ -1,0 +1,36 @@
+"""Errors of the orchestrator: bad configuration, and a failed co-simulation run."""
+from __future__ import annotations
+
+from typing import Iterable, Optional, Sequence
+
+
+class ConfigurationError(ValueError):
+    """A system description, parameter or command-line value that cannot be used."""
+
+
+def unknown_name(kind: str, name: str, valid: Iterable[str]) -> ConfigurationError:
+    """The error for a name that is not one of ``valid``; the message lists them."""
+    names = sorted(valid)
+    listing = ", ".join(names) if names else "(none)"
+    return ConfigurationError(f"unknown {kind} {name!r}; valid {kind}s: {listing}")
+
+
+class SimulationError(RuntimeError):
+    """A component failed during a run.
+
+    Attributes name the ``component``, the FMI ``call``, the simulation ``time`` and the
+    FMU's log ``messages`` (the text of every message it logged with status error or
+    worse during that call).
+    """
+
+    def __init__(self, component: str, call: str, time: Optional[float],
+                 messages: Sequence[str] = (), detail: str = ""):
+        self.component, self.call, self.time = component, call, time
+        self.messages = list(messages)
+        when = "" if time is None else f" at t = {time:.9g} s"
+        text = f"component {component!r} failed in {call}{when}"
+        if detail:
+            text += f": {detail}"
+        if self.messages:
+            text += "\n  FMU log: " + "\n  FMU log: ".join(self.messages)
+        super().__init__(text)

@@ -1,0 +1,89 @@
+"""What an FMU declares: its ports, their units and ranges, and its direct feedthrough.
+
+Everything here is read from ``modelDescription.xml`` (through fmpy), so third-party FMUs
+are treated exactly like ours. An output without a ``dependencies`` attribute depends on
+every input (FMI 2.0, section 2.2.8).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Dict, FrozenSet, List, Optional
+
+from fmpy import read_model_description
+
+from .errors import ConfigurationError, unknown_name
+
+
+@dataclass(frozen=True)
+class Port:
+    """One scalar variable of an FMU."""
+
+    name: str
+    value_reference: int
+    causality: str
+    variability: str
+    type: str
+    unit: Optional[str]
+    start: object
+    minimum: Optional[float]
+    maximum: Optional[float]
+    description: str
+
+
+@dataclass
+class FmuInterface:
+    """The ports and feedthrough of one FMU file."""
+
+    path: Path
+    model_identifier: str
+    guid: str
+    fmi_version: str
+    description: str
+    ports: Dict[str, Port]
+    feedthrough: Dict[str, FrozenSet[str]] = field(default_factory=dict)
+
+    @classmethod
+    def read(cls, path) -> "FmuInterface":
+        path = Path(path)
+        if not path.is_file():
+            raise ConfigurationError(f"FMU file {path} does not exist")
+        try:
+            md = read_model_description(str(path), validate=False)
+        except Exception as error:
+            raise ConfigurationError(f"cannot read the model description of {path}: {error}")
+        if md.coSimulation is None:
+            raise ConfigurationError(f"{path} is not a co-simulation FMU")
+        ports = {}
+        for v in md.modelVariables:
+            unit = v.unit if v.unit is not None else (
+                v.declaredType.unit if v.declaredType is not None else None)
+            ports[v.name] = Port(v.name, v.valueReference, v.causality, v.variability, v.type,
+                                 unit, v.start, _number(v.min), _number(v.max),
+                                 v.description or "")
+        inputs = frozenset(p.name for p in ports.values() if p.causality == "input")
+        feedthrough = {}
+        for unknown in md.outputs:
+            deps = unknown.dependencies
+            feedthrough[unknown.variable.name] = inputs if deps is None else frozenset(
+                d.name for d in deps if d.name in inputs)
+        for p in ports.values():
+            if p.causality == "output" and p.name not in feedthrough:
+                feedthrough[p.name] = inputs
+        return cls(path, md.coSimulation.modelIdentifier, md.guid, md.fmiVersion,
+                   md.description or "", ports, feedthrough)
+
+    def names(self, causality: str) -> List[str]:
+        return [p.name for p in self.ports.values() if p.causality == causality]
+
+    def port(self, name: str, causality: str, component: str) -> Port:
+        """The port ``name`` with the given causality, or an error listing the valid ones."""
+        port = self.ports.get(name)
+        if port is None or port.causality != causality:
+            raise unknown_name(f"{causality} of component {component!r}", name,
+                               self.names(causality))
+        return port
+
+
+def _number(text) -> Optional[float]:
+    return None if text is None else float(text)

@@ -1,0 +1,185 @@
+"""The co-simulation master: fixed step, Gauss-Seidel or Jacobi, multi-rate, recorded.
+
+Semantics of one macro step from ``t_n = n h`` to ``t_{n+1}`` (time is always ``n h``
+from an integer step count, never accumulated):
+
+* **Gauss-Seidel**: components are taken in the order of :func:`~orchestrator.ordering.step_order`;
+  each sets its connected inputs from the *current* outputs (so it sees what the
+  components before it computed in this macro step), does its step and publishes its
+  outputs. A *refresh pass* then sets the inputs of every component that has a direct-
+  feedthrough output fed from a component later in the order and reads its outputs again
+  (no step), so that every recorded output is consistent with the recorded inputs.
+* **Jacobi**: every component sets its inputs from the outputs at ``t_n``, then all step;
+  compared with Gauss-Seidel every connection into a later component is one step older.
+* **Multi-rate**: a component with ``step_multiple = m`` steps only when ``n % m == 0``,
+  with step ``m h``; it samples its inputs then and holds its outputs in between.
+
+Initialisation: parameters are set after instantiation, then in initialisation mode the
+outputs are propagated along the connections in step order until they no longer change,
+so every input starts from its source's initial value at ``t = 0``.
+
+Failures: any error of any FMU stops the run; every instance is terminated and freed, the
+rows recorded so far are kept in the :class:`~orchestrator.recorder.Results` attached to
+the :class:`~orchestrator.errors.SimulationError` (``error.results``).
+"""
+from __future__ import annotations
+
+import time as wallclock
+from typing import Callable, Dict, List, Optional, Sequence
+
+import numpy as np
+
+from .binding import FmuInstance
+from .errors import ConfigurationError, SimulationError
+from .ordering import step_order
+from .recorder import Recorder, Results
+from .system import System, split_port
+
+
+def step_count(stop: float, step: float) -> int:
+    """The number of steps ``N`` with ``N h = stop``; refuses a stop that is no multiple."""
+    n = round(stop / step)
+    if abs(n * step - stop) > 1e-9 * max(abs(stop), step):
+        raise ConfigurationError(f"stop time {stop} s is not a multiple of the step {step} s")
+    return int(n)
+
+
+class Master:
+    """Runs a resolved :class:`~orchestrator.system.System` (see the module docstring)."""
+
+    def __init__(self, system: System, record: Optional[Sequence[str]] = None):
+        if not system.interfaces:
+            system.resolve()
+        self.system = system
+        self.record = record
+        interfaces = system.interfaces
+        self.names = list(system.components)
+        connections = [(split_port(c.source), split_port(c.destination))
+                       for c in system.connections]
+        feedthrough = {n: interfaces[n].feedthrough for n in self.names}
+        self.order = step_order(self.names, connections, feedthrough)
+        self.n_steps = step_count(system.stop, system.step)
+
+        # The output vector y: every real output of every component, in order.
+        self.outputs: Dict[str, List[str]] = {
+            n: [p.name for p in interfaces[n].ports.values()
+                if p.causality == "output" and p.type == "Real"] for n in self.names}
+        self.output_names: List[str] = []
+        self._slices = {}
+        for n in self.names:
+            start = len(self.output_names)
+            self.output_names += [f"{n}.{v}" for v in self.outputs[n]]
+            self._slices[n] = slice(start, len(self.output_names))
+        position = {name: i for i, name in enumerate(self.output_names)}
+        self.inputs: Dict[str, List[str]] = {n: [] for n in self.names}
+        sources: Dict[str, List[int]] = {n: [] for n in self.names}
+        for c in system.connections:
+            component, variable = split_port(c.destination)
+            self.inputs[component].append(variable)
+            sources[component].append(position[c.source])
+        self._sources = {n: np.array(sources[n], dtype=np.intp) for n in self.names}
+        rank = {n: i for i, n in enumerate(self.order)}
+        self.refresh = [n for n in self.order if any(
+            rank[split_port(c.source)[0]] >= rank[n] and split_port(c.destination)[1] in deps
+            for c in system.connections if split_port(c.destination)[0] == n
+            for deps in interfaces[n].feedthrough.values())]
+        self.multiples = {n: system.components[n].step_multiple for n in self.names}
+
+    # ------------------------------------------------------------------ running
+    def run(self, progress: Optional[Callable[[int], None]] = None) -> Results:
+        """Run to the stop time. ``progress(k)`` is called with the steps done so far."""
+        system = self.system
+        h = system.step
+        y = np.zeros(len(self.output_names))
+        recorder = Recorder(self.output_names, self.n_steps, h, self.record)
+        instances: Dict[str, FmuInstance] = {}
+        started = None
+        try:
+            for n in self.names:
+                instances[n] = FmuInstance(n, system.interfaces[n])
+            ins = {n: instances[n].transfer(self.inputs[n]) for n in self.names}
+            outs = {n: instances[n].transfer(self.outputs[n]) for n in self.names}
+            parameters = system.component_parameters()
+            for n in self.names:
+                instances[n].instantiate(0.0, system.stop)
+                instances[n].set_parameters(parameters[n])
+            for n in self.names:
+                instances[n].enter_initialization_mode()
+            self._initialize(instances, ins, outs, y)
+            for n in self.names:
+                instances[n].exit_initialization_mode()
+            for n in self.order:
+                y[self._slices[n]] = instances[n].get_reals(outs[n])
+            recorder.record(y)
+            started = wallclock.perf_counter()
+            self._loop(instances, ins, outs, y, recorder, progress)
+        except (SimulationError, KeyboardInterrupt) as error:
+            results = self._finish(recorder, started, instances)
+            if isinstance(error, KeyboardInterrupt):
+                t = (recorder.rows - 1) * h if recorder.rows else 0.0
+                error = SimulationError("master", "run", t, detail="interrupted by the user")
+            error.results = results
+            raise error from None
+        except BaseException:
+            self._finish(recorder, started, instances)
+            raise
+        return self._finish(recorder, started, instances)
+
+    def _finish(self, recorder, started, instances) -> Results:
+        wall = 0.0 if started is None else wallclock.perf_counter() - started
+        for instance in instances.values():
+            instance.close()
+        results = recorder.result()
+        simulated = float(results.time[-1]) if len(results.time) else 0.0
+        results.info = dict(order=list(self.order), algorithm=self.system.algorithm,
+                            step=self.system.step, wall_time_s=wall,
+                            realtime_factor=(simulated / wall) if wall > 0 else None)
+        return results
+
+    def _exchange(self, n, instances, ins, outs, y) -> None:
+        """Set the inputs of ``n`` from ``y`` and publish its outputs into ``y``."""
+        np.take(y, self._sources[n], out=ins[n].values)
+        instances[n].set_reals(ins[n])
+        y[self._slices[n]] = instances[n].get_reals(outs[n])
+
+    def _initialize(self, instances, ins, outs, y) -> None:
+        for n in self.order:
+            y[self._slices[n]] = instances[n].get_reals(outs[n])
+        for _ in range(len(self.names) + 1):
+            before = y.copy()
+            for n in self.order:
+                self._exchange(n, instances, ins, outs, y)
+            if np.array_equal(before, y, equal_nan=True):
+                return
+
+    def _loop(self, instances, ins, outs, y, recorder, progress) -> None:
+        h = self.system.step
+        jacobi = self.system.algorithm == "jacobi"
+        order = [(n, instances[n], ins[n], outs[n], self._sources[n], self._slices[n],
+                  self.multiples[n]) for n in self.order]
+        refresh = [entry for entry in order if entry[0] in self.refresh]
+        report_every = max(1, self.n_steps // 200)
+        for k in range(self.n_steps):
+            t = k * h
+            stepped = []
+            for n, instance, inp, out, src, where, m in order:
+                if k % m:
+                    continue
+                np.take(y, src, out=inp.values)
+                instance.set_reals(inp)
+                instance.do_step(t, m * h)
+                stepped.append((instance, out, where))
+                if not jacobi:
+                    y[where] = instance.get_reals(out)
+            if jacobi:
+                for instance, out, where in stepped:
+                    y[where] = instance.get_reals(out)
+            else:
+                for n, instance, inp, out, src, where, m in refresh:
+                    if k % m == 0:
+                        np.take(y, src, out=inp.values)
+                        instance.set_reals(inp)
+                        y[where] = instance.get_reals(out)
+            recorder.record(y)
+            if progress is not None and (k + 1) % report_every == 0:
+                progress(k + 1)

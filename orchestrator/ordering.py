@@ -1,0 +1,122 @@
+"""Step order of a Gauss-Seidel master, derived from declared direct feedthrough.
+
+Two graphs are built from the connections and each FMU's ``ModelStructure/Outputs``
+dependencies:
+
+* the **port graph**: an edge from an output to every input it is connected to, and from an
+  input to every output of the same FMU that depends on it directly. A cycle here is an
+  *algebraic loop* (outputs that depend instantaneously on themselves): it is reported with
+  the ports along it, since no fixed-step master can resolve it without a delay.
+* the **component graph**: an edge ``a -> b`` when an output of ``a`` reaches an input of
+  ``b`` that feeds through to an output of ``b`` which is itself connected. Components are
+  stepped in a topological order of this graph (ties keep the order of declaration), so a
+  feedthrough block sees the values its sources computed in the same macro step.
+
+Where the component graph has a cycle although the port graph has none (two feedthrough
+paths through the same pair of FMUs in opposite directions), the cycle is broken at the
+edge into the component declared first; the master's refresh pass then brings such
+outputs up to date after the step.
+"""
+from __future__ import annotations
+
+from typing import Dict, FrozenSet, Iterable, List, Sequence, Tuple
+
+from .errors import ConfigurationError
+
+PortRef = Tuple[str, str]  # (component, variable)
+
+
+class AlgebraicLoopError(ConfigurationError):
+    """The connections close a loop of direct feedthrough."""
+
+    def __init__(self, cycle: Sequence[PortRef]):
+        self.cycle = list(cycle)
+        path = " -> ".join(f"{c}.{v}" for c, v in self.cycle + [self.cycle[0]])
+        super().__init__(
+            f"algebraic loop: {path}. Every output on it depends directly on an input on it; "
+            f"break the loop with a component whose output does not feed through (a delay "
+            f"or a state), or declare truthful output dependencies in the FMUs")
+
+
+def _find_cycle(nodes: Iterable, edges: Dict[object, List[object]]):
+    """A cycle of the directed graph as a list of nodes, or ``None`` (iterative DFS)."""
+    WHITE, GREY, BLACK = 0, 1, 2
+    colour = {n: WHITE for n in nodes}
+    for root in colour:
+        if colour[root] != WHITE:
+            continue
+        stack = [(root, iter(edges.get(root, ())))]
+        path = [root]
+        colour[root] = GREY
+        while stack:
+            node, children = stack[-1]
+            for child in children:
+                if colour.get(child, BLACK) == GREY:
+                    return path[path.index(child):]
+                if colour.get(child) == WHITE:
+                    colour[child] = GREY
+                    stack.append((child, iter(edges.get(child, ()))))
+                    path.append(child)
+                    break
+            else:
+                colour[node] = BLACK
+                stack.pop()
+                path.pop()
+    return None
+
+
+def check_algebraic_loops(connections: Sequence[Tuple[PortRef, PortRef]],
+                          feedthrough: Dict[str, Dict[str, FrozenSet[str]]]) -> None:
+    """Raise :class:`AlgebraicLoopError` if the port graph has a cycle."""
+    edges: Dict[PortRef, List[PortRef]] = {}
+    nodes = set()
+    for source, destination in connections:
+        edges.setdefault(source, []).append(destination)
+        nodes.update((source, destination))
+    for component, outputs in feedthrough.items():
+        for output, inputs in outputs.items():
+            for inp in inputs:
+                edges.setdefault((component, inp), []).append((component, output))
+                nodes.update(((component, inp), (component, output)))
+    cycle = _find_cycle(sorted(nodes), edges)
+    if cycle is not None:
+        start = min(range(len(cycle)), key=lambda i: cycle[i])
+        raise AlgebraicLoopError(cycle[start:] + cycle[:start])
+
+
+def step_order(components: Sequence[str], connections: Sequence[Tuple[PortRef, PortRef]],
+               feedthrough: Dict[str, Dict[str, FrozenSet[str]]]) -> List[str]:
+    """Gauss-Seidel order of ``components`` (see the module docstring)."""
+    check_algebraic_loops(connections, feedthrough)
+    connected_outputs = {source for source, _ in connections}
+    rank = {name: i for i, name in enumerate(components)}
+    successors: Dict[str, set] = {name: set() for name in components}
+    for (a, _), (b, inp) in connections:
+        if a == b:
+            continue
+        if any(inp in inputs and (b, out) in connected_outputs
+               for out, inputs in feedthrough[b].items()):
+            successors[a].add(b)
+    # Break component-level cycles that are no algebraic loop (see module docstring).
+    while True:
+        cycle = _find_cycle(components, {k: sorted(v, key=rank.get) for k, v in successors.items()})
+        if cycle is None:
+            break
+        first = min(cycle, key=rank.get)
+        predecessor = cycle[cycle.index(first) - 1]
+        successors[predecessor].discard(first)
+    indegree = {name: 0 for name in components}
+    for name in components:
+        for b in successors[name]:
+            indegree[b] += 1
+    ready = [name for name in components if indegree[name] == 0]
+    order = []
+    while ready:
+        ready.sort(key=rank.get)
+        name = ready.pop(0)
+        order.append(name)
+        for b in successors[name]:
+            indegree[b] -= 1
+            if indegree[b] == 0:
+                ready.append(b)
+    return order

@@ -1,0 +1,198 @@
+"""The system description: components, connections, parameters and run settings.
+
+A :class:`System` is built in Python, in the spirit of Drake's ``DiagramBuilder``::
+
+    system = System("surface-probe", step=1e-3, stop=1.0)
+    system.add("trajectory", "LineTrajectory", {"length": 0.02})
+    system.add("surface", "CompliantSurface", {"k": 1e5})
+    system.connect("trajectory.x_d[1]", "surface.x[1]")
+    system.parameter("stiffness", 1e5, ["surface.k"], unit="N/m")
+
+and is written to and read from SSP 1.0 by :mod:`orchestrator.ssp`. A component refers to
+an FMU file or to the type name of one of the package's FMUs (built on demand).
+:meth:`System.resolve` reads every FMU's interface and checks every name, causality and
+unit, with errors that list the valid names.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Dict, List, Optional, Sequence, Tuple
+
+from .errors import ConfigurationError, unknown_name
+from .fmu_interface import FmuInterface
+
+ALGORITHMS = ("gauss-seidel", "jacobi")
+
+
+@dataclass
+class Component:
+    name: str
+    fmu: str
+    parameters: Dict[str, object] = field(default_factory=dict)
+    step_multiple: int = 1
+
+
+@dataclass(frozen=True)
+class Connection:
+    source: str  # "component.output"
+    destination: str  # "component.input"
+
+    @property
+    def source_component(self) -> str:
+        return split_port(self.source)[0]
+
+    @property
+    def destination_component(self) -> str:
+        return split_port(self.destination)[0]
+
+
+@dataclass
+class SystemParameter:
+    """A system-level parameter whose value fans out to component parameters."""
+
+    name: str
+    value: object
+    targets: List[str]
+    unit: Optional[str] = None
+    description: str = ""
+
+
+def split_port(reference: str) -> Tuple[str, str]:
+    """``"comp.var[1]"`` -> ``("comp", "var[1]")`` (component names contain no dot)."""
+    component, dot, variable = reference.partition(".")
+    if not dot or not component or not variable:
+        raise ConfigurationError(f"{reference!r} is not of the form component.variable")
+    return component, variable
+
+
+def resolve_fmu(reference: str, fmu_dir: Optional[Path] = None) -> Path:
+    """The FMU file for ``reference``: a path to an ``.fmu``, or one of our FMU types."""
+    from . import fmu_build
+
+    path = Path(reference)
+    if reference.endswith(".fmu") or path.is_file():
+        if not path.is_file():
+            raise ConfigurationError(f"FMU file {reference} does not exist")
+        return path
+    if reference not in fmu_build.identifiers():
+        raise unknown_name("FMU type", reference, fmu_build.identifiers())
+    return fmu_build.ensure_fmus([reference], fmu_dir)[reference]
+
+
+class System:
+    """A co-simulation system: see the module docstring."""
+
+    def __init__(self, name: str, step: float = 1e-3, stop: float = 1.0,
+                 algorithm: str = "gauss-seidel", description: str = "",
+                 scenario: Optional[str] = None):
+        self.name = name
+        self.description = description
+        self.scenario = scenario
+        self.step = float(step)
+        self.stop = float(stop)
+        self.algorithm = algorithm
+        self.components: Dict[str, Component] = {}
+        self.connections: List[Connection] = []
+        self.parameters: Dict[str, SystemParameter] = {}
+        self.interfaces: Dict[str, FmuInterface] = {}
+
+    # ------------------------------------------------------------------ building
+    def add(self, name: str, fmu: str, parameters: Optional[Dict[str, object]] = None,
+            step_multiple: int = 1) -> "System":
+        if not name or "." in name:
+            raise ConfigurationError(f"component name {name!r} must be non-empty without '.'")
+        if name in self.components:
+            raise ConfigurationError(f"component {name!r} is already in system {self.name!r}")
+        if int(step_multiple) != step_multiple or step_multiple < 1:
+            raise ConfigurationError(
+                f"step_multiple of {name!r} = {step_multiple} must be an integer >= 1")
+        self.components[name] = Component(name, str(fmu), dict(parameters or {}),
+                                          int(step_multiple))
+        return self
+
+    def connect(self, source: str, destination: str) -> "System":
+        split_port(source), split_port(destination)
+        self.connections.append(Connection(source, destination))
+        return self
+
+    def connect_vector(self, source: str, destination: str, size: int) -> "System":
+        """Connect ``source[1..size]`` to ``destination[1..size]``."""
+        for i in range(1, size + 1):
+            self.connect(f"{source}[{i}]", f"{destination}[{i}]")
+        return self
+
+    def parameter(self, name: str, value, targets: Sequence[str], unit: Optional[str] = None,
+                  description: str = "") -> "System":
+        """Declare a system-level parameter that sets every ``component.parameter`` target."""
+        if "." in name:
+            raise ConfigurationError(f"system parameter name {name!r} must not contain '.'")
+        for target in targets:
+            split_port(target)
+        self.parameters[name] = SystemParameter(name, value, list(targets), unit, description)
+        return self
+
+    def set(self, name: str, value) -> None:
+        """Set a system parameter (``name``) or a component parameter (``comp.param``)."""
+        if name in self.parameters:
+            self.parameters[name].value = value
+            return
+        if "." not in name:
+            raise unknown_name("system parameter", name, self.parameters)
+        component, variable = split_port(name)
+        if component not in self.components:
+            raise unknown_name("component", component, self.components)
+        if self.interfaces:
+            self.interfaces[component].port(variable, "parameter", component)
+        self.components[component].parameters[variable] = value
+
+    # ------------------------------------------------------------------ checking
+    def resolve(self, fmu_dir: Optional[Path] = None) -> "System":
+        """Read every FMU's interface and check every reference; returns ``self``."""
+        if self.algorithm not in ALGORITHMS:
+            raise ConfigurationError(
+                f"algorithm {self.algorithm!r} is not one of: {', '.join(ALGORITHMS)}")
+        if not (self.step > 0) or not (self.stop >= 0):
+            raise ConfigurationError(
+                f"step = {self.step} s must be > 0 and stop = {self.stop} s must be >= 0")
+        self.interfaces = {name: FmuInterface.read(resolve_fmu(c.fmu, fmu_dir))
+                           for name, c in self.components.items()}
+        for name, component in self.components.items():
+            for parameter in component.parameters:
+                self.interfaces[name].port(parameter, "parameter", name)
+        for p in self.parameters.values():
+            for target in p.targets:
+                self._port(target, "parameter")
+        sources = {}
+        for c in self.connections:
+            out = self._port(c.source, "output")
+            inp = self._port(c.destination, "input")
+            if out.type != inp.type:
+                raise ConfigurationError(
+                    f"connection {c.source} -> {c.destination}: types differ "
+                    f"({out.type} vs {inp.type})")
+            if out.unit and inp.unit and out.unit != inp.unit:
+                raise ConfigurationError(
+                    f"connection {c.source} -> {c.destination}: units differ "
+                    f"({out.unit} vs {inp.unit})")
+            if c.destination in sources:
+                raise ConfigurationError(
+                    f"input {c.destination} is connected twice (from {sources[c.destination]} "
+                    f"and {c.source})")
+            sources[c.destination] = c.source
+        return self
+
+    def _port(self, reference: str, causality: str):
+        component, variable = split_port(reference)
+        if component not in self.interfaces:
+            raise unknown_name("component", component, self.components)
+        return self.interfaces[component].port(variable, causality, component)
+
+    def component_parameters(self) -> Dict[str, Dict[str, object]]:
+        """Every component's parameter values with the system parameters fanned out."""
+        values = {name: dict(c.parameters) for name, c in self.components.items()}
+        for p in self.parameters.values():
+            for target in p.targets:
+                component, variable = split_port(target)
+                values[component][variable] = p.value
+        return values
