@@ -106,5 +106,6 @@ def plot(system: System, results: Results, out: Path) -> List[Path]:
     return [path]
 
 
-register(Scenario("surface-probe", __doc__.strip().splitlines()[0].split(": ", 1)[1],
+register(Scenario("surface-probe", "A prescribed point pushed into the compliant surface "
+                  "and out again; checks f = k * penetration and zero force outside contact",
                   build, summarize, plot))

@@ -1,0 +1,229 @@
+"""The ``mcosim`` command line: build, validate, list, show, run, export-ssp, run-ssp."""
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+from .errors import ConfigurationError, SimulationError
+
+EXIT_FAILED_RUN = 1
+EXIT_BAD_INPUT = 2
+
+
+def _parse_assignment(text: str):
+    name, eq, value = text.partition("=")
+    if not eq or not name:
+        raise ConfigurationError(f"--set expects NAME=VALUE, got {text!r}")
+    try:
+        number = float(value)
+    except ValueError:
+        return name, value
+    return name, int(number) if value.strip().lstrip("+-").isdigit() else number
+
+
+def _apply_overrides(system, args) -> None:
+    for assignment in args.set or []:
+        system.set(*_parse_assignment(assignment))
+    if getattr(args, "step", None) is not None:
+        system.step = args.step
+    if getattr(args, "stop", None) is not None:
+        system.stop = args.stop
+    if getattr(args, "algorithm", None) is not None:
+        system.algorithm = args.algorithm
+
+
+def _scenario_system(name: str, args=None):
+    from .scenarios import get
+    scenario = get(name)
+    system = scenario.build()
+    if args is not None:
+        system.resolve(getattr(args, "fmu_dir", None))
+        _apply_overrides(system, args)
+    return scenario, system
+
+
+def cmd_build(args) -> int:
+    from .fmu_build import default_fmu_dir, ensure_fmus
+    out = Path(args.out) if args.out else default_fmu_dir()
+    ensure_fmus(out=out, force=args.force,
+                report=lambda name, built: print(f"{'built  ' if built else 'current'} "
+                                                  f"{out / (name + '.fmu')}"))
+    return 0
+
+
+def cmd_validate(args) -> int:
+    from .fmu_build import default_fmu_dir, ensure_fmus
+    from .validation import fmutool_available, validate
+    folder = Path(args.dir) if args.dir else default_fmu_dir()
+    if not args.dir:
+        ensure_fmus(out=folder)
+    files = sorted(folder.glob("*.fmu"))
+    if not files:
+        print(f"no FMU in {folder}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    total = 0
+    for path in files:
+        problems = validate(path)
+        total += len(problems)
+        print(f"{'OK     ' if not problems else 'PROBLEM'} {path.name}")
+        for problem in problems:
+            print(f"    {problem}")
+    checks = "fmpy, conventions" + (", fmutool -check" if fmutool_available() else
+                                    " (fmutool not installed)")
+    print(f"{len(files)} FMUs checked ({checks}): {total} problems")
+    return 0 if total == 0 else EXIT_FAILED_RUN
+
+
+def cmd_list(args) -> int:
+    from .scenarios import SCENARIOS
+    width = max(len(n) for n in SCENARIOS)
+    for name, scenario in SCENARIOS.items():
+        print(f"{name:<{width}}  {scenario.description}")
+    return 0
+
+
+def describe(system) -> str:
+    """A readable listing of a resolved system (used by ``mcosim show``)."""
+    lines = [f"system {system.name}: {system.description}".rstrip(": "),
+             f"  step {system.step:g} s, stop {system.stop:g} s, algorithm {system.algorithm}",
+             "", "components:"]
+    values = system.component_parameters()
+    for name, component in system.components.items():
+        interface = system.interfaces[name]
+        rate = f", step x{component.step_multiple}" if component.step_multiple != 1 else ""
+        lines.append(f"  {name}: {interface.model_identifier}{rate}  ({interface.description})")
+        for port in interface.ports.values():
+            if port.causality != "parameter":
+                continue
+            value = values[name].get(port.name, port.start)
+            unit = f" {port.unit}" if port.unit and port.unit != "1" else ""
+            marker = "" if port.name not in values[name] else "  (set)"
+            lines.append(f"      {port.name} = {value}{unit}   default {port.start}{marker}"
+                         f"   {port.description}")
+    lines += ["", "connections:"]
+    for c in system.connections:
+        lines.append(f"  {c.source} -> {c.destination}")
+    lines += ["", "system parameters (--set NAME=VALUE):"]
+    for p in system.parameters.values():
+        unit = f" {p.unit}" if p.unit else ""
+        lines.append(f"  {p.name} = {p.value}{unit}  -> {', '.join(p.targets)}   {p.description}")
+    return "\n".join(lines)
+
+
+def cmd_show(args) -> int:
+    if args.scenario.endswith(".ssp"):
+        from .ssp import open_ssp
+        with open_ssp(args.scenario) as system:
+            print(describe(system.resolve()))
+        return 0
+    _, system = _scenario_system(args.scenario, args)
+    print(describe(system))
+    return 0
+
+
+def _run(system, out, scenario, quiet: bool) -> int:
+    from .run import execute
+    try:
+        summary = execute(system, out, scenario.summarize if scenario else None,
+                          scenario.plot if scenario else None, progress=not quiet)
+    except SimulationError as error:
+        print(f"mcosim: run failed: {error}", file=sys.stderr)
+        print(f"mcosim: results up to the failure are in {Path(out) / 'results.csv'}",
+              file=sys.stderr)
+        return EXIT_FAILED_RUN
+    if not quiet:
+        print(f"wrote {Path(out) / 'results.csv'}, {Path(out) / 'summary.json'} and "
+              f"{', '.join(summary['plots'])}")
+        print(json.dumps(summary.get("figures", {}), indent=2))
+    return 0
+
+
+def cmd_run(args) -> int:
+    scenario, system = _scenario_system(args.scenario, args)
+    return _run(system, args.out or Path("runs") / args.scenario, scenario, args.quiet)
+
+
+def cmd_export_ssp(args) -> int:
+    from .ssp import write_ssp
+    _, system = _scenario_system(args.scenario, args)
+    path = write_ssp(system, args.file)
+    print(f"wrote {path}")
+    return 0
+
+
+def cmd_run_ssp(args) -> int:
+    from .scenarios import SCENARIOS
+    from .ssp import open_ssp
+    with open_ssp(args.file) as system:
+        system.resolve()
+        _apply_overrides(system, args)
+        scenario = SCENARIOS.get(system.scenario) if system.scenario else None
+        out = args.out or Path("runs") / Path(args.file).stem
+        return _run(system, out, scenario, args.quiet)
+
+
+def _add_run_options(parser, with_out=True) -> None:
+    parser.add_argument("--set", action="append", metavar="NAME=VALUE",
+                        help="set a system parameter (see 'show') or COMPONENT.PARAMETER; "
+                             "repeatable")
+    parser.add_argument("--step", type=float, help="base communication step h [s]")
+    parser.add_argument("--stop", type=float, help="stop time [s] (a multiple of the step)")
+    parser.add_argument("--algorithm", choices=["gauss-seidel", "jacobi"],
+                        help="master algorithm (default: the system's, gauss-seidel)")
+    if with_out:
+        parser.add_argument("--out", help="output folder (default: runs/NAME)")
+        parser.add_argument("--quiet", action="store_true", help="no progress bar or report")
+
+
+def parser() -> argparse.ArgumentParser:
+    top = argparse.ArgumentParser(
+        prog="mcosim", description="FMI co-simulation of robot-manipulator control: build and "
+        "validate the FMUs, run the scenarios, export and run SSP files.")
+    sub = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    p = sub.add_parser("build", help="build every FMU (skips those whose sources did not change)")
+    p.add_argument("--out", help="folder for the FMUs (default: build/fmus of the checkout, "
+                                 "or the user cache; $MCOSIM_FMU_DIR overrides)")
+    p.add_argument("--force", action="store_true", help="rebuild even if up to date")
+    p.set_defaults(func=cmd_build)
+    p = sub.add_parser("validate", help="validate every built FMU (fmpy, fmutool -check, "
+                                        "conventions); non-zero exit on any finding")
+    p.add_argument("--dir", help="folder of FMUs to check (default: the build folder, "
+                                 "building missing FMUs first)")
+    p.set_defaults(func=cmd_validate)
+    p = sub.add_parser("list", help="list the scenarios")
+    p.set_defaults(func=cmd_list)
+    p = sub.add_parser("show", help="components, connections and parameters (units, "
+                                    "defaults) of a scenario or an .ssp file")
+    p.add_argument("scenario", metavar="SCENARIO")
+    p.set_defaults(func=cmd_show)
+    p = sub.add_parser("run", help="run a scenario: results.csv, summary.json, plots")
+    p.add_argument("scenario", metavar="SCENARIO")
+    _add_run_options(p)
+    p.set_defaults(func=cmd_run)
+    p = sub.add_parser("export-ssp", help="write a scenario with its FMUs as SSP 1.0")
+    p.add_argument("scenario", metavar="SCENARIO")
+    p.add_argument("file", metavar="FILE.ssp")
+    _add_run_options(p, with_out=False)
+    p.set_defaults(func=cmd_export_ssp)
+    p = sub.add_parser("run-ssp", help="run an SSP file: results.csv, summary.json, plots")
+    p.add_argument("file", metavar="FILE.ssp")
+    _add_run_options(p)
+    p.set_defaults(func=cmd_run_ssp)
+    return top
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except ConfigurationError as error:
+        print(f"mcosim: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,267 @@
+"""Read and write a :class:`~orchestrator.system.System` as SSP 1.0 (``.ssp`` zip).
+
+The archive holds ``SystemStructure.ssd`` and every FMU under ``resources/``. The SSD
+declares, per component, all connectors with their units, the component's parameter
+values as an inline ``ssv:ParameterSet`` binding (system-level parameters already fanned
+out, so every SSP tool sees the values we run with), the connections, the default
+experiment, and the SSD ``Units``. What SSP 1.0 has no element for (the communication
+step, the master algorithm, per-component step multiples, the system-level parameters
+with their targets, the scenario name and the recorded variables) goes into one
+``ssc:Annotation`` of type :data:`ANNOTATION_TYPE`, which other tools ignore.
+
+The SSD written is checked against the SSP 1.0 XML schema shipped with fmpy. Reading uses
+an XML parser without entity expansion or network access, and archives whose entries
+would land outside the extraction folder are refused.
+"""
+from __future__ import annotations
+
+import contextlib
+import shutil
+import tempfile
+import zipfile
+from pathlib import Path, PurePosixPath
+from typing import Iterator, Optional
+
+from lxml import etree
+
+from .errors import ConfigurationError
+from .system import System, SystemParameter, split_port
+
+SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
+SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
+SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+MCOSIM = "https://manipulator-cosim.invalid/ssp-annotation/1"
+ANNOTATION_TYPE = "org.manipulator-cosim.system"
+NS = {"ssd": SSD, "ssc": SSC, "ssv": SSV, "mc": MCOSIM}
+SAFE_PARSER = etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=False)
+CONNECTOR_KIND = {"input": "input", "output": "output", "parameter": "parameter"}
+
+
+def _q(ns: str, tag: str) -> str:
+    return f"{{{NS[ns]}}}{tag}"
+
+
+def _unit_exponents(unit: str) -> dict:
+    from fmus.slave import UNIT_EXPONENTS
+    return UNIT_EXPONENTS.get(unit, {})
+
+
+# ---------------------------------------------------------------------- writing
+def system_to_ssd(system: System, sources: dict) -> etree._Element:
+    """The SSD tree of a resolved ``system``; ``sources`` maps component -> archive path."""
+    root = etree.Element(_q("ssd", "SystemStructureDescription"),
+                         nsmap={"ssd": SSD, "ssc": SSC, "ssv": SSV}, version="1.0",
+                         name=system.name)
+    sys_el = etree.SubElement(root, _q("ssd", "System"), name=system.name)
+    if system.description:
+        sys_el.set("description", system.description)
+    elements = etree.SubElement(sys_el, _q("ssd", "Elements"))
+    units = set()
+    values = system.component_parameters()
+    for name, component in system.components.items():
+        interface = system.interfaces[name]
+        comp_el = etree.SubElement(elements, _q("ssd", "Component"), name=name,
+                                   type="application/x-fmu-sharedlibrary", source=sources[name])
+        connectors = etree.SubElement(comp_el, _q("ssd", "Connectors"))
+        for port in interface.ports.values():
+            if port.causality not in CONNECTOR_KIND:
+                continue
+            conn = etree.SubElement(connectors, _q("ssd", "Connector"), name=port.name,
+                                    kind=CONNECTOR_KIND[port.causality])
+            if port.description:
+                conn.set("description", port.description)
+            type_el = etree.SubElement(conn, _q("ssc", port.type if port.type != "Enumeration" else "Integer"))
+            if port.type == "Real" and port.unit:
+                type_el.set("unit", port.unit)
+                units.add(port.unit)
+        if values[name]:
+            bindings = etree.SubElement(comp_el, _q("ssd", "ParameterBindings"))
+            binding = etree.SubElement(bindings, _q("ssd", "ParameterBinding"))
+            holder = etree.SubElement(binding, _q("ssd", "ParameterValues"))
+            pset = etree.SubElement(holder, _q("ssv", "ParameterSet"), version="1.0", name=name)
+            params = etree.SubElement(pset, _q("ssv", "Parameters"))
+            for pname, value in values[name].items():
+                port = interface.ports[pname]
+                p_el = etree.SubElement(params, _q("ssv", "Parameter"), name=pname)
+                kind = "Integer" if port.type == "Enumeration" else port.type
+                v_el = etree.SubElement(p_el, _q("ssv", kind), value=_format(value, kind))
+                if kind == "Real" and port.unit:
+                    v_el.set("unit", port.unit)
+    if system.connections:
+        conns = etree.SubElement(sys_el, _q("ssd", "Connections"))
+        for c in system.connections:
+            (a, y), (b, u) = split_port(c.source), split_port(c.destination)
+            etree.SubElement(conns, _q("ssd", "Connection"), startElement=a, startConnector=y,
+                             endElement=b, endConnector=u)
+    _write_annotation(sys_el, system)
+    if units:
+        units_el = etree.SubElement(root, _q("ssd", "Units"))
+        for unit in sorted(units):
+            u_el = etree.SubElement(units_el, _q("ssc", "Unit"), name=unit)
+            etree.SubElement(u_el, _q("ssc", "BaseUnit"),
+                             {k: str(v) for k, v in _unit_exponents(unit).items()})
+    etree.SubElement(root, _q("ssd", "DefaultExperiment"), startTime="0",
+                     stopTime=repr(system.stop))
+    return root
+
+
+def _format(value, kind: str) -> str:
+    if kind == "Real":
+        return repr(float(value))
+    if kind == "Integer":
+        return str(int(float(value)))
+    if kind == "Boolean":
+        return "true" if value in (True, 1, "true", "1") else "false"
+    return str(value)
+
+
+def _write_annotation(sys_el, system: System) -> None:
+    annotations = etree.SubElement(sys_el, _q("ssd", "Annotations"))
+    annotation = etree.SubElement(annotations, _q("ssc", "Annotation"), type=ANNOTATION_TYPE)
+    settings = etree.SubElement(annotation, f"{{{MCOSIM}}}Run", nsmap={"mc": MCOSIM},
+                                step=repr(system.step), stop=repr(system.stop),
+                                algorithm=system.algorithm)
+    if system.scenario:
+        settings.set("scenario", system.scenario)
+    for name, component in system.components.items():
+        if component.step_multiple != 1:
+            etree.SubElement(settings, f"{{{MCOSIM}}}StepMultiple", component=name,
+                             value=str(component.step_multiple))
+    for p in system.parameters.values():
+        p_el = etree.SubElement(settings, f"{{{MCOSIM}}}Parameter", name=p.name,
+                                value=repr(p.value))
+        if p.unit:
+            p_el.set("unit", p.unit)
+        if p.description:
+            p_el.set("description", p.description)
+        for target in p.targets:
+            etree.SubElement(p_el, f"{{{MCOSIM}}}Target").text = target
+
+
+def validate_ssd(root) -> None:
+    """Check an SSD tree against the SSP 1.0 schema; raises with the schema's message."""
+    from fmpy.ssp.ssd import validate_tree
+    try:
+        validate_tree(root, "SystemStructureDescription.xsd")
+    except Exception as error:
+        raise ConfigurationError(f"SystemStructure.ssd is not valid SSP 1.0: {error}") from None
+
+
+def write_ssp(system: System, path) -> Path:
+    """Write ``system`` (resolved on demand) with its FMUs to the ``.ssp`` file ``path``."""
+    if not system.interfaces:
+        system.resolve()
+    path = Path(path)
+    sources, files = {}, {}
+    for name in system.components:
+        fmu = Path(system.interfaces[name].path)
+        archive_name = f"resources/{fmu.name}"
+        if archive_name in files and files[archive_name] != fmu.resolve():
+            archive_name = f"resources/{name}_{fmu.name}"
+        files[archive_name] = fmu.resolve()
+        sources[name] = archive_name
+    root = system_to_ssd(system, sources)
+    validate_ssd(root)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr("SystemStructure.ssd",
+                         etree.tostring(root, pretty_print=True, xml_declaration=True,
+                                        encoding="UTF-8"))
+        for archive_name, fmu in files.items():
+            archive.write(fmu, archive_name)
+    return path
+
+
+# ---------------------------------------------------------------------- reading
+def safe_extract(archive_path, folder) -> None:
+    """Extract a zip archive, refusing absolute paths, ``..`` entries and symlinks."""
+    with zipfile.ZipFile(archive_path) as archive:
+        for info in archive.infolist():
+            name = PurePosixPath(info.filename)
+            is_link = (info.external_attr >> 16) & 0o170000 == 0o120000
+            if name.is_absolute() or ".." in name.parts or "\\" in info.filename or is_link:
+                raise ConfigurationError(
+                    f"{archive_path}: refusing unsafe archive entry {info.filename!r}")
+        archive.extractall(folder)
+
+
+def read_ssd(text: bytes, folder: Path) -> System:
+    """Build a :class:`System` from SSD bytes whose resources are extracted in ``folder``."""
+    try:
+        root = etree.fromstring(text, SAFE_PARSER)
+    except etree.XMLSyntaxError as error:
+        raise ConfigurationError(f"SystemStructure.ssd is not well-formed XML: {error}") from None
+    validate_ssd(root)
+    sys_el = root.find("ssd:System", NS)
+    if sys_el.find("ssd:Elements/ssd:System", NS) is not None:
+        raise ConfigurationError("nested SSP systems are not supported")
+    run = sys_el.find(f"ssd:Annotations/ssc:Annotation[@type='{ANNOTATION_TYPE}']/mc:Run", NS)
+    experiment = root.find("ssd:DefaultExperiment", NS)
+    stop = float(experiment.get("stopTime")) if experiment is not None and experiment.get("stopTime") else 1.0
+    system = System(sys_el.get("name") or root.get("name"), description=sys_el.get("description", ""))
+    if run is not None:
+        system.step, system.stop = float(run.get("step")), float(run.get("stop"))
+        system.algorithm = run.get("algorithm", "gauss-seidel")
+        system.scenario = run.get("scenario")
+    else:
+        system.stop = stop
+    for comp_el in sys_el.findall("ssd:Elements/ssd:Component", NS):
+        source = comp_el.get("source")
+        fmu = (folder / source).resolve()
+        if folder.resolve() not in fmu.parents:
+            raise ConfigurationError(f"component source {source!r} points outside the archive")
+        parameters = {}
+        for p_el in comp_el.findall(
+                "ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/"
+                "ssv:ParameterSet/ssv:Parameters/ssv:Parameter", NS):
+            value_el = p_el[0]
+            kind = etree.QName(value_el).localname
+            text_value = value_el.get("value")
+            parameters[p_el.get("name")] = (float(text_value) if kind == "Real" else
+                                            int(text_value) if kind == "Integer" else
+                                            text_value == "true" if kind == "Boolean" else text_value)
+        system.add(comp_el.get("name"), str(fmu), parameters)
+    for c_el in sys_el.findall("ssd:Connections/ssd:Connection", NS):
+        system.connect(f"{c_el.get('startElement')}.{c_el.get('startConnector')}",
+                       f"{c_el.get('endElement')}.{c_el.get('endConnector')}")
+    if run is not None:
+        for m_el in run.findall("mc:StepMultiple", NS):
+            system.components[m_el.get("component")].step_multiple = int(m_el.get("value"))
+        for p_el in run.findall("mc:Parameter", NS):
+            targets = [t.text for t in p_el.findall("mc:Target", NS)]
+            system.parameters[p_el.get("name")] = SystemParameter(
+                p_el.get("name"), _literal(p_el.get("value")), targets, p_el.get("unit"),
+                p_el.get("description", ""))
+            for target in targets:  # the binding holds the fanned-out copy
+                component, variable = split_port(target)
+                system.components[component].parameters.pop(variable, None)
+    return system
+
+
+def _literal(text: str):
+    try:
+        number = float(text)
+    except ValueError:
+        return text
+    return int(number) if text.lstrip("-").isdigit() else number
+
+
+@contextlib.contextmanager
+def open_ssp(path, folder: Optional[Path] = None) -> Iterator[System]:
+    """Extract ``path`` (into ``folder`` or a temporary one) and yield its :class:`System`."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigurationError(f"SSP file {path} does not exist")
+    if not zipfile.is_zipfile(path):
+        raise ConfigurationError(f"{path} is not an SSP archive (not a zip file)")
+    temporary = folder is None
+    folder = Path(tempfile.mkdtemp(prefix="mcosim-ssp-")) if temporary else Path(folder)
+    try:
+        safe_extract(path, folder)
+        ssd = folder / "SystemStructure.ssd"
+        if not ssd.is_file():
+            raise ConfigurationError(f"{path} has no SystemStructure.ssd")
+        yield read_ssd(ssd.read_bytes(), folder)
+    finally:
+        if temporary:
+            shutil.rmtree(folder, ignore_errors=True)
