@@ -26,7 +26,7 @@ def _parse_assignment(text: str):
 
 
 def _apply_overrides(system, args) -> None:
-    for assignment in args.set or []:
+    for assignment in getattr(args, "set", None) or []:
         system.set(*_parse_assignment(assignment))
     if getattr(args, "step", None) is not None:
         system.step = args.step

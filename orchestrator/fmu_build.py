@@ -84,9 +84,14 @@ def is_current(identifier: str, out: Optional[Path] = None) -> bool:
     return path.is_file() and stamp.is_file() and stamp.read_text().strip() == source_hash(identifier)
 
 
-def build_fmu(identifier: str, out: Optional[Path] = None) -> Path:
-    """Build one FMU into ``out`` (replacing the old file atomically) and stamp its hash."""
-    out = Path(out or default_fmu_dir())
+def build_script(script: Path, out: Path) -> Path:
+    """Build the FMU defined by the slave ``script`` into ``out``; returns its path.
+
+    The script may subclass :class:`fmus.slave.CosimSlave`: ``components/`` and the slave
+    base are bundled with it. The FMU is named after the slave class (pythonfmu's model
+    identifier) and replaces an older file atomically.
+    """
+    out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="mcosim-build-") as temp:
         staging = Path(temp) / "fmus"
@@ -95,17 +100,28 @@ def build_fmu(identifier: str, out: Optional[Path] = None) -> Path:
         (staging / "__init__.py").write_text('"""Slave base bundled into an FMU."""\n')
         shutil.copy2(SLAVE_BASE, staging / "slave.py")
         dest = Path(temp) / "out"
-        command = [sys.executable, "-m", "pythonfmu", "build", "-f", str(_script(identifier)),
+        command = [sys.executable, "-m", "pythonfmu", "build", "-f", str(script),
                    "-d", str(dest), "--no-external-tool", str(COMPONENTS_DIR), str(staging)]
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(
             [str(FMUS_DIR.parent)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
         result = subprocess.run(command, capture_output=True, text=True, env=env)
-        built = dest / f"{identifier}.fmu"
-        if result.returncode != 0 or not built.is_file():
-            raise BuildError(f"building FMU {identifier} failed:\n{result.stdout}{result.stderr}")
-        target = fmu_path(identifier, out)
-        shutil.move(str(built), str(target.with_suffix(".fmu.tmp")))
-        os.replace(target.with_suffix(".fmu.tmp"), target)
+        built = sorted(dest.glob("*.fmu")) if dest.is_dir() else []
+        if result.returncode != 0 or len(built) != 1:
+            raise BuildError(f"building an FMU from {script} failed:\n"
+                             f"{result.stdout}{result.stderr}")
+        target = out / built[0].name
+        temporary = target.with_suffix(".fmu.tmp")
+        shutil.move(str(built[0]), str(temporary))
+        os.replace(temporary, target)
+    return target
+
+
+def build_fmu(identifier: str, out: Optional[Path] = None) -> Path:
+    """Build one of the package's FMUs into ``out`` and stamp its source hash."""
+    target = build_script(_script(identifier), Path(out or default_fmu_dir()))
+    if target.name != f"{identifier}.fmu":
+        raise BuildError(f"{_script(identifier).name} built {target.name}, "
+                         f"expected {identifier}.fmu")
     target.with_name(target.name + HASH_SUFFIX).write_text(source_hash(identifier) + "\n")
     return target
 

@@ -8,14 +8,15 @@ dependencies:
   *algebraic loop* (outputs that depend instantaneously on themselves): it is reported with
   the ports along it, since no fixed-step master can resolve it without a delay.
 * the **component graph**: an edge ``a -> b`` when an output of ``a`` reaches an input of
-  ``b`` that feeds through to an output of ``b`` which is itself connected. Components are
+  ``b`` that feeds through to an output of ``b``. The edge is *strong* when that output is
+  itself connected (it couples further), *weak* when it is only recorded. Components are
   stepped in a topological order of this graph (ties keep the order of declaration), so a
   feedthrough block sees the values its sources computed in the same macro step.
 
-Where the component graph has a cycle although the port graph has none (two feedthrough
-paths through the same pair of FMUs in opposite directions), the cycle is broken at the
-edge into the component declared first; the master's refresh pass then brings such
-outputs up to date after the step.
+Where the component graph has a cycle although the port graph has none (e.g. a source
+whose recorded power depends on the force fed back to it), the cycle is broken at a weak
+edge, or failing that at the edge into the component declared first; the master's
+refresh pass then brings such outputs up to date after the step.
 """
 from __future__ import annotations
 
@@ -91,19 +92,26 @@ def step_order(components: Sequence[str], connections: Sequence[Tuple[PortRef, P
     connected_outputs = {source for source, _ in connections}
     rank = {name: i for i, name in enumerate(components)}
     successors: Dict[str, set] = {name: set() for name in components}
+    weak = set()  # edges into feedthrough outputs that only get recorded
     for (a, _), (b, inp) in connections:
         if a == b:
             continue
-        if any(inp in inputs and (b, out) in connected_outputs
-               for out, inputs in feedthrough[b].items()):
+        targets = [out for out, inputs in feedthrough[b].items() if inp in inputs]
+        if targets:
             successors[a].add(b)
-    # Break component-level cycles that are no algebraic loop (see module docstring).
+            if not any((b, out) in connected_outputs for out in targets):
+                weak.add((a, b))
+    strong = {(a, b) for a in successors for b in successors[a]} - weak
+    # Break component-level cycles that are no algebraic loop (see module docstring):
+    # drop a weak edge of the cycle if there is one, else the edge into the component
+    # declared first.
     while True:
         cycle = _find_cycle(components, {k: sorted(v, key=rank.get) for k, v in successors.items()})
         if cycle is None:
             break
-        first = min(cycle, key=rank.get)
-        predecessor = cycle[cycle.index(first) - 1]
+        edges = list(zip([cycle[-1]] + cycle[:-1], cycle))
+        candidates = [e for e in edges if e not in strong] or edges
+        predecessor, first = min(candidates, key=lambda e: rank[e[1]])
         successors[predecessor].discard(first)
     indegree = {name: 0 for name in components}
     for name in components:

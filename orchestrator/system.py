@@ -144,6 +144,11 @@ class System:
             raise unknown_name("component", component, self.components)
         if self.interfaces:
             self.interfaces[component].port(variable, "parameter", component)
+        for p in self.parameters.values():
+            if name in p.targets:
+                raise ConfigurationError(
+                    f"{name} is set by the system parameter {p.name!r} (targets: "
+                    f"{', '.join(p.targets)}); set {p.name} instead")
         self.components[component].parameters[variable] = value
 
     # ------------------------------------------------------------------ checking

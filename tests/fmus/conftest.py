@@ -1,0 +1,176 @@
+"""Shared helpers of the FMU tests: building the FMUs and driving one instance through fmpy.
+
+:func:`fmu_instance` instantiates an FMU with our own logger callback (so that the tests
+can read what the FMU logs, with its status), yields an :class:`Instance`, and on exit
+terminates and frees it and removes the folder it was extracted to.
+
+pythonfmu 0.7.0 turns a Python exception inside an FMU into ``fmi2Fatal`` and destroys
+the instance; a later ``fmi2Terminate`` then crashes the whole test process. The FMUs
+must therefore never get there (see ``fmus/slave.py``): every test here ends with
+terminate + free, so a regression of that kind shows up as a crash, not silently.
+"""
+from __future__ import annotations
+
+import contextlib
+import shutil
+from ctypes import CDLL
+from ctypes.util import find_library
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Dict, Iterator, List, Mapping, NamedTuple, Optional, Sequence
+
+import fmpy
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+from orchestrator.fmu_build import ensure_fmus
+
+FMI2_OK, FMI2_WARNING, FMI2_DISCARD, FMI2_ERROR, FMI2_FATAL = range(5)
+
+_LIBC = CDLL(find_library("c"))
+
+
+class LogMessage(NamedTuple):
+    status: int
+    category: str
+    message: str
+
+
+def vector_names(name: str, size: int) -> List[str]:
+    return [f"{name}[{i}]" for i in range(1, size + 1)]
+
+
+@dataclass
+class Instance:
+    """One FMU instance with its model description, value references and log."""
+
+    slave: FMU2Slave
+    model_description: object
+    messages: List[LogMessage] = field(default_factory=list)
+    initialized: bool = False
+
+    def __post_init__(self):
+        self.variables = {v.name: v for v in self.model_description.modelVariables}
+
+    # ---------------------------------------------------------------- values
+    def _reference(self, name: str) -> int:
+        return self.variables[name].valueReference
+
+    def set(self, values: Mapping[str, float]) -> None:
+        """Set Real or Integer variables by name (by their declared type)."""
+        for name, value in values.items():
+            variable = self.variables[name]
+            if variable.type == "Integer":
+                self.slave.setInteger([variable.valueReference], [int(value)])
+            else:
+                self.slave.setReal([variable.valueReference], [float(value)])
+
+    def set_vector(self, name: str, values: Sequence[float]) -> None:
+        self.set(dict(zip(vector_names(name, len(values)), values)))
+
+    def get(self, *names: str) -> List[float]:
+        return list(self.slave.getReal([self._reference(name) for name in names]))
+
+    def value(self, name: str) -> float:
+        return self.get(name)[0]
+
+    def vector(self, name: str, size: int = 3) -> np.ndarray:
+        return np.array(self.get(*vector_names(name, size)))
+
+    # ---------------------------------------------------------------- life cycle
+    def enter_initialization(self, start_time: float = 0.0) -> None:
+        self.slave.setupExperiment(startTime=start_time)
+        self.slave.enterInitializationMode()
+        self.initialized = True  # from here on fmi2Terminate is a legal call
+
+    def exit_initialization(self) -> None:
+        self.slave.exitInitializationMode()
+
+    def initialize(self, start_time: float = 0.0) -> None:
+        self.enter_initialization(start_time)
+        self.exit_initialization()
+
+    def step(self, current_time: float, step_size: float) -> None:
+        self.slave.doStep(currentCommunicationPoint=current_time,
+                          communicationStepSize=step_size)
+
+    # ---------------------------------------------------------------- log
+    def errors(self) -> List[str]:
+        """Messages logged with status fmi2Error."""
+        return [m.message for m in self.messages if m.status == FMI2_ERROR]
+
+    def worst_status(self) -> int:
+        return max((m.status for m in self.messages), default=FMI2_OK)
+
+    def expect_discarded_step(self, current_time: float = 0.0, step_size: float = 0.01):
+        """fmi2DoStep must return fmi2Discard (fmpy raises FMICallException, status 2)."""
+        with pytest.raises(FMICallException) as caught:
+            self.step(current_time, step_size)
+        assert caught.value.status == FMI2_DISCARD
+
+
+@contextlib.contextmanager
+def fmu_instance(path: Path, instance_name: str = "instance",
+                 unzip_directory: Optional[Path] = None) -> Iterator[Instance]:
+    """Instantiate the FMU at ``path`` with a capturing logger; clean up on exit.
+
+    With ``unzip_directory`` the instance uses an already extracted FMU (which the
+    caller owns); otherwise the FMU is extracted to a fresh folder that is removed.
+    """
+    model_description = fmpy.read_model_description(str(path))
+    owns_directory = unzip_directory is None
+    directory = fmpy.extract(str(path)) if owns_directory else unzip_directory
+    messages: List[LogMessage] = []
+
+    def logger(environment, name, status, category, message):
+        messages.append(LogMessage(int(status), (category or b"").decode(),
+                                   (message or b"").decode()))
+
+    # The callbacks (and the ctypes function objects in them) must outlive the instance.
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_LIBC.calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(_LIBC.free)
+    slave = FMU2Slave(guid=model_description.guid, unzipDirectory=str(directory),
+                      modelIdentifier=model_description.coSimulation.modelIdentifier,
+                      instanceName=instance_name)
+    try:
+        slave.instantiate(callbacks=callbacks, loggingOn=True)
+        instance = Instance(slave, model_description, messages)
+        instance.callbacks = callbacks
+        try:
+            yield instance
+        finally:
+            try:
+                if instance.initialized:
+                    slave.terminate()
+            finally:
+                slave.freeInstance()
+    finally:
+        if owns_directory:
+            shutil.rmtree(directory, ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def fmu_paths() -> Dict[str, Path]:
+    """Both FMUs, (re)built from the current sources if needed."""
+    return ensure_fmus()
+
+
+@pytest.fixture(scope="session")
+def surface_fmu(fmu_paths) -> Path:
+    return fmu_paths["CompliantSurface"]
+
+
+@pytest.fixture(scope="session")
+def trajectory_fmu(fmu_paths) -> Path:
+    return fmu_paths["LineTrajectory"]
+
+
+@pytest.fixture
+def open_fmu():
+    """The context manager :func:`fmu_instance` (tests use it through this fixture)."""
+    return fmu_instance

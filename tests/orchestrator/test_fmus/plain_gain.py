@@ -1,0 +1,22 @@
+"""Test FMU ``PlainGain``: a third-party-style pythonfmu FMU (plain ``Fmi2Slave``).
+
+``y = k u``, computed in ``doStep``. pythonfmu writes no ``dependencies`` attribute, so
+by FMI 2.0 ``y`` depends on every input: a master must assume direct feedthrough.
+"""
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+
+
+class PlainGain(Fmi2Slave):
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.k = 2.0
+        self.u = 0.0
+        self.y = 0.0
+        self.register_variable(Real("k", causality=Fmi2Causality.parameter,
+                                    variability=Fmi2Variability.fixed))
+        self.register_variable(Real("u", causality=Fmi2Causality.input))
+        self.register_variable(Real("y", causality=Fmi2Causality.output))
+
+    def do_step(self, current_time, step_size):
+        self.y = self.k * self.u
+        return True

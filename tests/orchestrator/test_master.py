@@ -1,0 +1,174 @@
+"""The master on real FMUs: ordering, Jacobi vs Gauss-Seidel, multi-rate, initialisation,
+time keeping, third-party FMUs, failures and clean-up."""
+import glob
+import os
+import tempfile
+
+import numpy as np
+import pytest
+
+from orchestrator.errors import ConfigurationError, SimulationError
+from orchestrator.master import Master
+from orchestrator.ordering import AlgebraicLoopError
+from orchestrator.scenarios import get
+from orchestrator.system import System
+
+
+def surface_probe(algorithm="gauss-seidel"):
+    system = get("surface-probe").build()
+    system.algorithm = algorithm
+    return system
+
+
+def run(system):
+    return Master(system.resolve()).run()
+
+
+def cubic_source(system, length=0.5, duration=1.0):
+    system.add("source", "LineTrajectory", {"length": length, "duration": duration})
+
+
+def test_surface_probe_force_law_holds_at_every_recorded_instant(package_fmus):
+    results = run(surface_probe())
+    force = results.vector("surface.f", 3)
+    depth = results["surface.penetration"]
+    inside = depth > 0
+    assert inside.sum() > 100 and (~inside).sum() > 100
+    assert np.array_equal(force[inside, 0], 1e5 * depth[inside])
+    assert np.all(force[inside, 1:] == 0.0)
+    assert np.all(force[~inside] == 0.0)
+    # the contact point follows the trajectory exactly (Gauss-Seidel, source first)
+    assert np.array_equal(depth, results["trajectory.x_d[1]"] - 1.0)
+
+
+def test_jacobi_equals_gauss_seidel_delayed_by_exactly_one_step(package_fmus):
+    gs = run(surface_probe("gauss-seidel"))
+    jacobi = run(surface_probe("jacobi"))
+    assert np.array_equal(gs["trajectory.x_d[1]"], jacobi["trajectory.x_d[1]"])
+    f_gs, f_j = gs["surface.f[1]"], jacobi["surface.f[1]"]
+    assert np.array_equal(f_j[1:], f_gs[:-1])
+    assert f_j[0] == f_gs[0]
+    assert not np.array_equal(f_j, f_gs)
+
+
+def test_initialisation_propagates_start_values_along_connections(package_fmus, probe_fmu):
+    system = System("init", step=0.01, stop=0.1)
+    system.add("source", "LineTrajectory", {"x_start[1]": 0.25, "length": 0.5})
+    system.add("probe", str(probe_fmu))
+    system.connect("source.x_d[1]", "probe.u")
+    results = run(system)
+    assert results["probe.echo"][0] == 0.25  # the input started from its source, not 0
+
+
+def test_time_is_an_integer_step_count_times_the_step(package_fmus, probe_fmu):
+    system = System("clock", step=0.1, stop=30.0)
+    system.add("probe", str(probe_fmu))
+    results = run(system)
+    n = np.arange(301)
+    assert np.array_equal(results.time, n * 0.1)
+    passed = results["probe.step_start"][1:]  # doStep k was called at t_k
+    assert np.array_equal(passed, n[:-1] * 0.1)
+    accumulated = np.concatenate([[0.0], np.cumsum(np.full(299, 0.1))])
+    assert not np.array_equal(accumulated, n[:-1] * 0.1)  # what accumulating h gives
+
+
+def test_multi_rate_component_samples_and_holds(package_fmus, probe_fmu):
+    h, m = 0.01, 4
+    system = System("multirate", step=h, stop=0.4)
+    cubic_source(system)
+    system.add("probe", str(probe_fmu), step_multiple=m)
+    system.connect("source.x_d[1]", "probe.u")
+    results = run(system)
+    steps = results["probe.steps"]
+    k = np.arange(len(results.time))
+    assert np.array_equal(steps, np.ceil(k / m))  # one doStep every m base steps
+    assert np.all(results["probe.last_step"][1:] == m * h)
+    x_d, sampled = results["source.x_d[1]"], results["probe.sampled"]
+    for row in range(1, len(k)):
+        block_start = m * ((row - 1) // m)  # base step at which the probe last stepped
+        assert sampled[row] == x_d[block_start + 1]  # Gauss-Seidel: source stepped first
+
+
+def test_third_party_fmu_without_dependencies_is_treated_as_feedthrough(package_fmus,
+                                                                         plain_gain_fmu):
+    system = System("third-party", step=0.01, stop=0.5)
+    cubic_source(system)
+    system.add("gain", str(plain_gain_fmu), {"k": 3.0})
+    system.connect("source.x_d[1]", "gain.u")
+    assert system.resolve().interfaces["gain"].feedthrough == {"y": frozenset({"u"})}
+    results = run(system)
+    assert np.allclose(results["gain.y"][1:], 3.0 * results["source.x_d[1]"][1:], rtol=1e-15)
+
+    loop = System("loop", step=0.01, stop=0.1)
+    loop.add("a", str(plain_gain_fmu))
+    loop.add("b", str(plain_gain_fmu))
+    loop.connect("a.y", "b.u")
+    loop.connect("b.y", "a.u")
+    with pytest.raises(AlgebraicLoopError, match=r"a\.u -> a\.y -> b\.u -> b\.y -> a\.u"):
+        Master(loop.resolve())
+
+
+def mcosim_temp_folders():
+    return set(glob.glob(os.path.join(tempfile.gettempdir(), "mcosim-*")))
+
+
+def test_failure_mid_run_stops_cleanly_with_partial_results(package_fmus, probe_fmu):
+    before = mcosim_temp_folders()
+    system = System("failing", step=0.01, stop=1.0)
+    cubic_source(system)
+    system.add("probe", str(probe_fmu), {"fail_at": 0.5})
+    system.connect("source.x_d[1]", "probe.u")
+    with pytest.raises(SimulationError) as caught:
+        run(system)
+    error = caught.value
+    assert error.component == "probe" and error.call == "fmi2DoStep"
+    assert error.time == pytest.approx(0.5)
+    assert "injected failure in the step from t = 0.5 s" in str(error)
+    assert len(error.results.time) == 51  # rows t = 0 .. 0.5 s
+    assert error.results["probe.steps"][-1] == 50
+    assert mcosim_temp_folders() == before  # every instance freed, folders removed
+
+
+def test_bad_parameter_fails_at_initialisation_naming_it(package_fmus):
+    system = surface_probe()
+    system.set("stiffness", -1.0)
+    with pytest.raises(SimulationError) as caught:
+        run(system)
+    assert caught.value.component == "surface"
+    assert "parameter k = -1" in str(caught.value) and "[0, inf]" in str(caught.value)
+
+
+def test_unknown_names_list_the_valid_ones(package_fmus):
+    system = surface_probe()
+    system.connect("trajectory.x_d[1]", "surface.position")
+    with pytest.raises(ConfigurationError, match=r"unknown input of component 'surface'.*"
+                                                  r"valid .*v\[3\], x\[1\]"):
+        system.resolve()
+    system = surface_probe()
+    system.add("extra", "NoSuchFmu")
+    with pytest.raises(ConfigurationError, match="valid FMU types: CompliantSurface, "
+                                                 "LineTrajectory"):
+        system.resolve()
+    system = surface_probe().resolve()
+    with pytest.raises(ConfigurationError, match="valid components: surface, trajectory"):
+        system.set("arm.k", 1.0)
+    with pytest.raises(ConfigurationError, match="valid system parameters: damping, "
+                                                 "stiffness, surface_x"):
+        system.set("stiff", 1.0)
+    with pytest.raises(ConfigurationError, match=r"unknown parameter of component 'surface'"):
+        system.set("surface.q", 1.0)
+
+
+def test_unit_mismatch_is_refused(package_fmus):
+    system = surface_probe()
+    system.connections = [c for c in system.connections if c.destination != "trajectory.f_fb[2]"]
+    system.connect("surface.penetration", "trajectory.f_fb[2]")
+    with pytest.raises(ConfigurationError, match=r"units differ \(m vs N\)"):
+        system.resolve()
+
+
+def test_system_parameter_fans_out(package_fmus):
+    system = surface_probe()
+    system.set("stiffness", 2e5)
+    results = run(system)
+    assert results["surface.f[1]"].max() == pytest.approx(2e5 * 0.01, rel=1e-12)

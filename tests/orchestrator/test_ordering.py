@@ -1,0 +1,55 @@
+"""Step order from declared feedthrough, and algebraic-loop detection (no FMUs needed)."""
+import pytest
+
+from orchestrator.ordering import AlgebraicLoopError, check_algebraic_loops, step_order
+
+
+def conn(a, b):
+    return tuple(a.split(".")), tuple(b.split("."))
+
+
+def test_feedthrough_chain_is_ordered_from_source_to_sink_whatever_the_declaration():
+    feedthrough = {"sink": {"y": frozenset({"u"})}, "gain": {"y": frozenset({"u"})},
+                   "source": {"y": frozenset()}}
+    connections = [conn("source.y", "gain.u"), conn("gain.y", "sink.u")]
+    assert step_order(["sink", "gain", "source"], connections, feedthrough) == \
+        ["source", "gain", "sink"]
+
+
+def test_plant_without_feedthrough_comes_before_its_feedthrough_controller():
+    feedthrough = {"controller": {"tau": frozenset({"q"})}, "plant": {"q": frozenset()}}
+    connections = [conn("plant.q", "controller.q"), conn("controller.tau", "plant.tau")]
+    assert step_order(["controller", "plant"], connections, feedthrough) == \
+        ["plant", "controller"]
+
+
+def test_feedback_through_a_state_is_no_algebraic_loop():
+    # trajectory.power depends on f_fb, surface.f on x: no port-level cycle.
+    feedthrough = {"trajectory": {"x_d": frozenset(), "power": frozenset({"f_fb"})},
+                   "surface": {"f": frozenset({"x"})}}
+    connections = [conn("trajectory.x_d", "surface.x"), conn("surface.f", "trajectory.f_fb")]
+    check_algebraic_loops(connections, feedthrough)
+    assert step_order(["trajectory", "surface"], connections, feedthrough) == \
+        ["trajectory", "surface"]
+
+
+def test_algebraic_loop_is_reported_with_every_port_on_it():
+    feedthrough = {"a": {"y": frozenset({"u"})}, "b": {"y": frozenset({"u"})},
+                   "c": {"y": frozenset()}}
+    connections = [conn("a.y", "b.u"), conn("b.y", "a.u"), conn("c.y", "a.v")]
+    with pytest.raises(AlgebraicLoopError) as error:
+        step_order(["a", "b", "c"], connections, feedthrough)
+    message = str(error.value)
+    assert "algebraic loop: a.u -> a.y -> b.u -> b.y -> a.u" in message
+    assert error.value.cycle == [("a", "u"), ("a", "y"), ("b", "u"), ("b", "y")]
+
+
+def test_component_cycle_without_port_cycle_is_broken_not_reported():
+    # a.y1 -> b.u1 (b.z1 depends on u1, feeds c); b.z2 -> a.u2 (a.y2 depends on u2, feeds c)
+    feedthrough = {"a": {"y1": frozenset(), "y2": frozenset({"u2"})},
+                   "b": {"z1": frozenset({"u1"}), "z2": frozenset()},
+                   "c": {"w": frozenset()}}
+    connections = [conn("a.y1", "b.u1"), conn("b.z2", "a.u2"), conn("b.z1", "c.p"),
+                   conn("a.y2", "c.q")]
+    order = step_order(["a", "b", "c"], connections, feedthrough)
+    assert sorted(order) == ["a", "b", "c"]

@@ -1,0 +1,76 @@
+"""SSP 1.0 round trip: export, schema check, import, identical results; unsafe archives."""
+import zipfile
+
+import numpy as np
+import pytest
+from lxml import etree
+
+from orchestrator.errors import ConfigurationError
+from orchestrator.master import Master
+from orchestrator.scenarios import get
+from orchestrator.ssp import ANNOTATION_TYPE, NS, open_ssp, validate_ssd, write_ssp
+
+
+def test_round_trip_gives_identical_system_and_results(package_fmus, tmp_path):
+    system = get("surface-probe").build()
+    system.set("stiffness", 3e4)
+    system.components["surface"].step_multiple = 2
+    system.algorithm = "jacobi"
+    path = write_ssp(system.resolve(), tmp_path / "probe.ssp")
+    original = Master(system).run()
+    with open_ssp(path) as loaded:
+        assert loaded.step == system.step and loaded.stop == system.stop
+        assert loaded.algorithm == "jacobi" and loaded.scenario == "surface-probe"
+        assert loaded.components["surface"].step_multiple == 2
+        assert loaded.parameters["stiffness"].value == 3e4
+        assert loaded.parameters["stiffness"].targets == ["surface.k"]
+        assert loaded.component_parameters() == system.component_parameters()
+        assert loaded.connections == system.connections
+        again = Master(loaded.resolve()).run()
+    assert again.names == original.names
+    assert np.array_equal(again.data, original.data)
+
+
+def test_exported_ssd_is_valid_ssp_with_flattened_bindings(package_fmus, tmp_path):
+    path = write_ssp(get("surface-probe").build(), tmp_path / "probe.ssp")
+    with zipfile.ZipFile(path) as archive:
+        names = set(archive.namelist())
+        root = etree.fromstring(archive.read("SystemStructure.ssd"))
+    assert {"SystemStructure.ssd", "resources/LineTrajectory.fmu",
+            "resources/CompliantSurface.fmu"} <= names
+    validate_ssd(root)
+    # third-party tools ignore the annotation: the component binding holds the value
+    k = root.find(".//ssd:Component[@name='surface']//ssv:Parameter[@name='k']/ssv:Real", NS)
+    assert float(k.get("value")) == 1e5 and k.get("unit") == "N/m"
+    assert root.find(f".//ssc:Annotation[@type='{ANNOTATION_TYPE}']", NS) is not None
+    assert root.find("ssd:Units/ssc:Unit[@name='N/m']/ssc:BaseUnit", NS).get("kg") == "1"
+
+
+def make_zip(path, entries):
+    with zipfile.ZipFile(path, "w") as archive:
+        for name, data in entries.items():
+            archive.writestr(name, data)
+    return path
+
+
+@pytest.mark.parametrize("entry", ["../evil.txt", "/abs/evil.txt", "resources/../../x"])
+def test_unsafe_archive_entries_are_refused_before_extraction(tmp_path, entry):
+    path = make_zip(tmp_path / "bad.ssp", {"SystemStructure.ssd": "<x/>", entry: "boom"})
+    with pytest.raises(ConfigurationError, match="unsafe archive entry"):
+        with open_ssp(path):
+            pass
+    assert not (tmp_path / "evil.txt").exists()
+
+
+def test_not_an_ssp_and_entity_expansion_are_refused(tmp_path):
+    text = tmp_path / "plain.ssp"
+    text.write_text("not a zip")
+    with pytest.raises(ConfigurationError, match="not an SSP archive"):
+        with open_ssp(text):
+            pass
+    bomb = ('<?xml version="1.0"?><!DOCTYPE x [<!ENTITY a "aaaaaaaaaa">'
+            '<!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">]><x>&b;</x>')
+    path = make_zip(tmp_path / "bomb.ssp", {"SystemStructure.ssd": bomb})
+    with pytest.raises(ConfigurationError, match="not valid SSP 1.0"):
+        with open_ssp(path):
+            pass
