@@ -78,6 +78,14 @@ def cmd_validate(args) -> int:
     return 0 if total == 0 else EXIT_FAILED_RUN
 
 
+def cmd_fmus(args) -> int:
+    from .fmu_build import ensure_fmus
+    from .fmu_interface import FmuInterface
+    paths = ensure_fmus()
+    print("\n\n".join(FmuInterface.read(path).markdown() for path in paths.values()))
+    return 0
+
+
 def cmd_list(args) -> int:
     from .scenarios import SCENARIOS
     width = max(len(n) for n in SCENARIOS)
@@ -194,6 +202,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--dir", help="folder of FMUs to check (default: the build folder, "
                                  "building missing FMUs first)")
     p.set_defaults(func=cmd_validate)
+    p = sub.add_parser("fmus", help="print the ports, units, ranges and dependencies of "
+                                    "every FMU as Markdown tables")
+    p.set_defaults(func=cmd_fmus)
     p = sub.add_parser("list", help="list the scenarios")
     p.set_defaults(func=cmd_list)
     p = sub.add_parser("show", help="components, connections and parameters (units, "

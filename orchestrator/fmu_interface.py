@@ -76,6 +76,25 @@ class FmuInterface:
     def names(self, causality: str) -> List[str]:
         return [p.name for p in self.ports.values() if p.causality == causality]
 
+    def markdown(self) -> str:
+        """A Markdown table of the ports (used by ``mcosim fmus`` and the README)."""
+        lines = [f"**{self.model_identifier}**: {self.description}", "",
+                 "| port | causality | unit | start | range | depends on | description |",
+                 "|---|---|---|---|---|---|---|"]
+        order = {"parameter": 0, "input": 1, "output": 2}
+        for p in sorted(self.ports.values(), key=lambda p: order.get(p.causality, 3)):
+            if p.causality not in order:
+                continue
+            low = "" if p.minimum is None else f"{p.minimum:g}"
+            high = "" if p.maximum is None else f"{p.maximum:g}"
+            span = f"[{low or '-inf'}, {high or 'inf'}]" if (low or high) else ""
+            deps = ", ".join(sorted(self.feedthrough[p.name])) if p.causality == "output" else ""
+            if p.causality == "output" and not deps:
+                deps = "(none)"
+            lines.append(f"| `{p.name}` | {p.causality} | {p.unit or ''} | {p.start} | {span} "
+                         f"| {deps} | {p.description} |")
+        return "\n".join(lines)
+
     def port(self, name: str, causality: str, component: str) -> Port:
         """The port ``name`` with the given causality, or an error listing the valid ones."""
         port = self.ports.get(name)

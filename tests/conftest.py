@@ -1,4 +1,4 @@
-"""Fixtures of the orchestrator tests: the package's FMUs and two test FMUs."""
+"""Shared fixtures: the package's FMUs (built on demand) and two test FMUs."""
 import subprocess
 import sys
 from pathlib import Path
@@ -7,7 +7,7 @@ import pytest
 
 from orchestrator.fmu_build import build_script, ensure_fmus
 
-HERE = Path(__file__).parent
+HERE = Path(__file__).parent / "orchestrator"
 
 
 @pytest.fixture(scope="session")
