@@ -30,7 +30,9 @@ What this class adds to pythonfmu 0.7.0:
   with status ``fmi2Error`` (category ``logStatusError``) with a message naming the
   variable and its allowed range, and the next ``fmi2DoStep`` (the only call through
   which pythonfmu lets Python report failure) returns ``fmi2Discard``; the instance stays
-  valid and can be terminated and freed.
+  valid and can be terminated and freed. A failure is permanent for the instance (every
+  later step is refused; outputs keep their last valid values); instantiate a new one.
+  Parameters are ``fixed``: setting one after initialisation is such a failure.
 """
 from __future__ import annotations
 
@@ -95,6 +97,20 @@ class UnitReal(Real):
         return node
 
 
+class RangedInteger(Integer):
+    """A pythonfmu ``Integer`` that also writes ``min`` and ``max``."""
+
+    def __init__(self, name, minimum, maximum, **kwargs):
+        super().__init__(name, **kwargs)
+        self.minimum, self.maximum = minimum, maximum
+
+    def to_xml(self) -> Element:
+        node = super().to_xml()
+        node.find("Integer").set("min", str(self.minimum))
+        node.find("Integer").set("max", str(self.maximum))
+        return node
+
+
 def vector_names(name: str, size: int) -> List[str]:
     """FMI structured names of a vector: ``x[1] .. x[size]``."""
     return [f"{name}[{i}]" for i in range(1, size + 1)]
@@ -118,6 +134,7 @@ class CosimSlave(Fmi2Slave):
         self._parameters_changed = True
         self._outputs_stale = True
         self.failure: Optional[str] = None
+        self._initialized = False
 
     # ------------------------------------------------------------------ declaration
     def _register(self, name, start, causality, variability, description, unit,
@@ -130,6 +147,10 @@ class CosimSlave(Fmi2Slave):
         setter = None
         if causality == Fmi2Causality.parameter:
             def setter(value, key=name):
+                if self._initialized:
+                    self._fail(f"fmi2Set({key})", InvalidValue(
+                        f"parameter {key} is fixed: it cannot change after initialisation"))
+                    return
                 self.v[key] = value
                 self._parameters_changed = True
                 self._outputs_stale = True
@@ -141,7 +162,7 @@ class CosimSlave(Fmi2Slave):
         common = dict(causality=causality, variability=variability, description=description,
                       initial=initial, getter=getter, setter=setter)
         if integer:
-            var = Integer(name, **common)
+            var = RangedInteger(name, minimum, maximum, **common)
         else:
             var = UnitReal(name, unit, minimum, maximum, **common)
             self._units[name] = unit
@@ -257,9 +278,11 @@ class CosimSlave(Fmi2Slave):
     # ------------------------------------------------------------------ FMI callbacks
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.time = float(start_time)
+        self._outputs_stale = True
 
     def exit_initialization_mode(self):
         self._guarded("fmi2ExitInitializationMode", self._refresh)
+        self._initialized = True
 
     def get_real(self, vrs):
         if self._outputs_stale and self.failure is None:
