@@ -6,6 +6,6 @@ description declares), :mod:`~orchestrator.system` (the Python builder of a syst
 :mod:`~orchestrator.ssp` (SSP 1.0 read/write), :mod:`~orchestrator.ordering` (step order
 from direct feedthrough), :mod:`~orchestrator.binding` (batched FMI 2.0 calls),
 :mod:`~orchestrator.master` (the co-simulation master), :mod:`~orchestrator.recorder`,
-:mod:`~orchestrator.report` (CSV, summary and plots), :mod:`~orchestrator.scenarios` and
-:mod:`~orchestrator.cli`.
+:mod:`~orchestrator.run` (a run into results.csv, summary.json and plots),
+:mod:`~orchestrator.scenarios` and :mod:`~orchestrator.cli`.
 """

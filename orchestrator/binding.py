@@ -79,9 +79,10 @@ class FmuInstance:
             self.errors_logged += 1
 
     def _messages_since(self, count: int) -> List[str]:
-        return [f"[{STATUS[s] if s < len(STATUS) else s}] {text}"
-                for s, _, text in self.messages[count:] if s >= ERROR] or \
-               [f"[{STATUS[s] if s < len(STATUS) else s}] {text}" for s, _, text in self.messages[-3:]]
+        """The error messages logged since message ``count`` (else the last three)."""
+        recent = [(s, text) for s, _, text in self.messages[count:] if s >= ERROR]
+        recent = recent or [(s, text) for s, _, text in self.messages[-3:]]
+        return [f"[{STATUS[s] if 0 <= s < len(STATUS) else s}] {text}" for s, text in recent]
 
     def _check(self, call: str, status: int, mark: int, errors_before: int) -> None:
         if status > 1 or self.errors_logged > errors_before:

@@ -172,3 +172,12 @@ def test_system_parameter_fans_out(package_fmus):
     system.set("stiffness", 2e5)
     results = run(system)
     assert results["surface.f[1]"].max() == pytest.approx(2e5 * 0.01, rel=1e-12)
+
+
+def test_recorder_keeps_only_a_selection_when_asked(package_fmus):
+    system = surface_probe().resolve()
+    selected = ["surface.f[1]", "trajectory.x_d[1]"]
+    results = Master(system, record=selected).run()
+    assert results.names == selected and results.data.shape == (1201, 2)
+    with pytest.raises(ConfigurationError, match="unknown output 'surface.nope'"):
+        Master(system, record=["surface.nope"]).run()
