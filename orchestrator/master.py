@@ -3,11 +3,12 @@
 Semantics of one macro step from ``t_n = n h`` to ``t_{n+1}`` (time is always ``n h``
 from an integer step count, never accumulated):
 
-* **Gauss-Seidel**: components are taken in the order of :func:`~orchestrator.ordering.step_order`;
-  each sets its connected inputs from the *current* outputs (so it sees what the
-  components before it computed in this macro step), does its step and publishes its
-  outputs. A *refresh pass* then sets the inputs of every component that has a direct-
-  feedthrough output fed from a component later in the order and reads its outputs again
+* **Gauss-Seidel**: in the order of :func:`~orchestrator.ordering.step_order`. The
+  state-output components (plants, sources) first step on the values at ``t_n`` and
+  publish their outputs together; then each feedthrough component sets its inputs from
+  the *current* outputs (so it sees what its sources computed in this macro step), steps
+  and publishes. A *refresh pass* then sets the inputs of every component with a direct-
+  feedthrough output whose input was updated after it stepped and reads its outputs again
   (no step), so that every recorded output is consistent with the recorded inputs.
 * **Jacobi**: every component sets its inputs from the outputs at ``t_n``, then all step;
   compared with Gauss-Seidel every connection into a later component is one step older.
@@ -31,7 +32,7 @@ import numpy as np
 
 from .binding import FmuInstance
 from .errors import ConfigurationError, SimulationError
-from .ordering import step_order
+from .ordering import state_output_components, step_order
 from .recorder import Recorder, Results
 from .system import System, split_port
 
@@ -58,6 +59,7 @@ class Master:
                        for c in system.connections]
         feedthrough = {n: interfaces[n].feedthrough for n in self.names}
         self.order = step_order(self.names, connections, feedthrough)
+        self.state_output = set(state_output_components(self.names, connections, feedthrough))
         self.n_steps = step_count(system.stop, system.step)
 
         # The output vector y: every real output of every component, in order.
@@ -80,7 +82,8 @@ class Master:
         self._sources = {n: np.array(sources[n], dtype=np.intp) for n in self.names}
         rank = {n: i for i, n in enumerate(self.order)}
         self.refresh = [n for n in self.order if any(
-            rank[split_port(c.source)[0]] >= rank[n] and split_port(c.destination)[1] in deps
+            (n in self.state_output or rank[split_port(c.source)[0]] >= rank[n])
+            and split_port(c.destination)[1] in deps
             for c in system.connections if split_port(c.destination)[0] == n
             for deps in interfaces[n].feedthrough.values())]
         self.multiples = {n: system.components[n].step_multiple for n in self.names}
@@ -152,30 +155,37 @@ class Master:
             if np.array_equal(before, y, equal_nan=True):
                 return
 
+    @staticmethod
+    def _publish(held, y) -> None:
+        for instance, out, where in held:
+            y[where] = instance.get_reals(out)
+        held.clear()
+
     def _loop(self, instances, ins, outs, y, recorder, progress) -> None:
         h = self.system.step
         jacobi = self.system.algorithm == "jacobi"
         order = [(n, instances[n], ins[n], outs[n], self._sources[n], self._slices[n],
-                  self.multiples[n]) for n in self.order]
+                  self.multiples[n], jacobi or n in self.state_output) for n in self.order]
         refresh = [entry for entry in order if entry[0] in self.refresh]
         report_every = max(1, self.n_steps // 200)
         for k in range(self.n_steps):
             t = k * h
-            stepped = []
-            for n, instance, inp, out, src, where, m in order:
+            held = []  # stepped on the values at t_n; published together
+            for n, instance, inp, out, src, where, m, on_old_values in order:
                 if k % m:
                     continue
+                if held and not on_old_values:
+                    self._publish(held, y)
                 np.take(y, src, out=inp.values)
                 instance.set_reals(inp)
                 instance.do_step(t, m * h)
-                stepped.append((instance, out, where))
-                if not jacobi:
+                if on_old_values:
+                    held.append((instance, out, where))
+                else:
                     y[where] = instance.get_reals(out)
-            if jacobi:
-                for instance, out, where in stepped:
-                    y[where] = instance.get_reals(out)
-            else:
-                for n, instance, inp, out, src, where, m in refresh:
+            self._publish(held, y)
+            if not jacobi:
+                for n, instance, inp, out, src, where, m, _ in refresh:
                     if k % m == 0:
                         np.take(y, src, out=inp.values)
                         instance.set_reals(inp)

@@ -1,5 +1,11 @@
 """Step order of a Gauss-Seidel master, derived from declared direct feedthrough.
 
+Components fall in two groups. A *state-output* component (a plant, a source) has no
+output that depends directly on a connected input: it steps first, on the values at
+``t_n``, as a sampled-data plant takes the controller output held over the step. The
+*feedthrough* components (controllers, a contact law) then step in dependency order on the
+freshest values, so each one sees what its sources computed in the same macro step.
+
 Two graphs are built from the connections and each FMU's ``ModelStructure/Outputs``
 dependencies:
 
@@ -9,9 +15,9 @@ dependencies:
   the ports along it, since no fixed-step master can resolve it without a delay.
 * the **component graph**: an edge ``a -> b`` when an output of ``a`` reaches an input of
   ``b`` that feeds through to an output of ``b``. The edge is *strong* when that output is
-  itself connected (it couples further), *weak* when it is only recorded. Components are
-  stepped in a topological order of this graph (ties keep the order of declaration), so a
-  feedthrough block sees the values its sources computed in the same macro step.
+  itself connected (it couples further), *weak* when it is only recorded. The feedthrough
+  components are stepped in a topological order of this graph (ties keep the order of
+  declaration).
 
 Where the component graph has a cycle although the port graph has none (e.g. a source
 whose recorded power depends on the force fed back to it), the cycle is broken at a weak
@@ -85,16 +91,29 @@ def check_algebraic_loops(connections: Sequence[Tuple[PortRef, PortRef]],
         raise AlgebraicLoopError(cycle[start:] + cycle[:start])
 
 
+def state_output_components(components: Sequence[str],
+                            connections: Sequence[Tuple[PortRef, PortRef]],
+                            feedthrough: Dict[str, Dict[str, FrozenSet[str]]]) -> List[str]:
+    """The components none of whose outputs depends directly on a connected input."""
+    connected_inputs = {destination for _, destination in connections}
+    return [name for name in components if not any(
+        (name, i) in connected_inputs
+        for inputs in feedthrough[name].values() for i in inputs)]
+
+
 def step_order(components: Sequence[str], connections: Sequence[Tuple[PortRef, PortRef]],
                feedthrough: Dict[str, Dict[str, FrozenSet[str]]]) -> List[str]:
-    """Gauss-Seidel order of ``components`` (see the module docstring)."""
+    """Gauss-Seidel order: the state-output components, then the feedthrough components
+    in dependency order (see the module docstring)."""
     check_algebraic_loops(connections, feedthrough)
+    states = state_output_components(components, connections, feedthrough)
+    components = [name for name in components if name not in states]
     connected_outputs = {source for source, _ in connections}
     rank = {name: i for i, name in enumerate(components)}
     successors: Dict[str, set] = {name: set() for name in components}
     weak = set()  # edges into feedthrough outputs that only get recorded
     for (a, _), (b, inp) in connections:
-        if a == b:
+        if a == b or a in states or b in states:
             continue
         targets = [out for out, inputs in feedthrough[b].items() if inp in inputs]
         if targets:
@@ -127,4 +146,4 @@ def step_order(components: Sequence[str], connections: Sequence[Tuple[PortRef, P
             indegree[b] -= 1
             if indegree[b] == 0:
                 ready.append(b)
-    return order
+    return states + order

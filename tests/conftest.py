@@ -22,6 +22,12 @@ def probe_fmu(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
+def sampler_fmu(tmp_path_factory):
+    return build_script(HERE / "test_fmus" / "sampler_fmu.py",
+                        tmp_path_factory.mktemp("sampler"))
+
+
+@pytest.fixture(scope="session")
 def plain_gain_fmu(tmp_path_factory):
     """Built with plain ``pythonfmu build``, as a third party would."""
     out = tmp_path_factory.mktemp("plain")

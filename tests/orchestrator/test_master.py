@@ -51,6 +51,20 @@ def test_jacobi_equals_gauss_seidel_delayed_by_exactly_one_step(package_fmus):
     assert not np.array_equal(f_j, f_gs)
 
 
+def test_state_output_components_step_on_the_values_at_t_n(package_fmus, sampler_fmu):
+    """A plant-like component (no feedthrough) declared after its source still gets the
+    source's output at the start of the step (zero-order hold), in Gauss-Seidel as in
+    Jacobi."""
+    system = System("hold", step=0.01, stop=0.2)
+    cubic_source(system)
+    system.add("sampler", str(sampler_fmu))
+    system.connect("source.x_d[1]", "sampler.u")
+    for algorithm in ("gauss-seidel", "jacobi"):
+        system.algorithm = algorithm
+        results = run(system)
+        assert np.array_equal(results["sampler.sampled"][1:], results["source.x_d[1]"][:-1])
+
+
 def test_initialisation_propagates_start_values_along_connections(package_fmus, probe_fmu):
     system = System("init", step=0.01, stop=0.1)
     system.add("source", "LineTrajectory", {"x_start[1]": 0.25, "length": 0.5})
@@ -86,7 +100,8 @@ def test_multi_rate_component_samples_and_holds(package_fmus, probe_fmu):
     x_d, sampled = results["source.x_d[1]"], results["probe.sampled"]
     for row in range(1, len(k)):
         block_start = m * ((row - 1) // m)  # base step at which the probe last stepped
-        assert sampled[row] == x_d[block_start + 1]  # Gauss-Seidel: source stepped first
+        # the probe has a feedthrough output: it steps after the source, on its new value
+        assert sampled[row] == x_d[block_start + 1]
 
 
 def test_third_party_fmu_without_dependencies_is_treated_as_feedthrough(package_fmus,

@@ -10,10 +10,22 @@ def conn(a, b):
 
 def test_feedthrough_chain_is_ordered_from_source_to_sink_whatever_the_declaration():
     feedthrough = {"sink": {"y": frozenset({"u"})}, "gain": {"y": frozenset({"u"})},
-                   "source": {"y": frozenset()}}
-    connections = [conn("source.y", "gain.u"), conn("gain.y", "sink.u")]
-    assert step_order(["sink", "gain", "source"], connections, feedthrough) == \
-        ["source", "gain", "sink"]
+                   "filter": {"y": frozenset({"u"})}, "source": {"y": frozenset()}}
+    connections = [conn("source.y", "filter.u"), conn("filter.y", "gain.u"),
+                   conn("gain.y", "sink.u"), conn("sink.y", "recorder.u")]
+    feedthrough["recorder"] = {"z": frozenset()}
+    assert step_order(["recorder", "sink", "gain", "filter", "source"], connections,
+                      feedthrough) == ["recorder", "source", "filter", "gain", "sink"]
+
+
+def test_state_output_components_come_first_in_declaration_order():
+    # open loop: trajectory -> inverse dynamics -> plant; the plant must take the force
+    # computed at t_n, so it steps before the feedthrough block.
+    feedthrough = {"trajectory": {"x": frozenset()}, "id": {"tau": frozenset({"x"})},
+                   "plant": {"q": frozenset()}}
+    connections = [conn("trajectory.x", "id.x"), conn("id.tau", "plant.tau")]
+    assert step_order(["trajectory", "id", "plant"], connections, feedthrough) == \
+        ["trajectory", "plant", "id"]
 
 
 def test_plant_without_feedthrough_comes_before_its_feedthrough_controller():

@@ -1,0 +1,190 @@
+"""Common interface of the closed-chain mechanisms (Ider, eqs. 1-8 of the source chapter).
+
+The passive joints are cut so that the mechanism becomes an open tree with joint vector
+``eta`` of ``N = n + m`` coordinates (``n`` actuated, ``m`` passive). With the task
+``x = f(eta)`` (``n`` coordinates) and the loop closure ``Phi(eta) = 0`` (``m``
+equations) the *kinematic Jacobian* is the square matrix
+
+    J(eta) = [Gamma_P; G],   Gamma_P = df/deta,   G = dPhi/deta,
+
+so that ``J eta_d = [x_d; 0]``, ``J eta_dd = [x_dd; 0] - J_dot eta_d`` and
+``J eta_ddd = [x_ddd; 0] - 2 J_dot eta_dd - J_ddot eta_d`` give the inverse kinematics at
+velocity, acceleration and jerk level. The dynamics of the tree with the cut-joint
+forces ``lambda`` and the actuator forces ``T`` are
+
+    M(eta) eta_dd + R(eta, eta_d) = Z^T T + G^T lambda,   i.e.   A^T tau = M eta_dd + R  (8)
+
+with ``tau = [T; lambda]`` and ``A^T = [Z^T  G^T]`` (``N x N``), ``Z`` selecting the
+actuated joints. ``R`` holds the velocity terms and gravity (``g`` along ``-y``).
+
+A drive singularity is ``det A = 0``; there a combination ``c(eta)^T A^T = 0`` of the rows
+vanishes and (8) is solvable only if ``c^T (M eta_dd + R) = 0`` (the consistency
+condition). Each mechanism states its combination ``c`` analytically (normalised so that
+the coefficient of the dependent row is 1) and the signed *singularity angle*, which is
+zero at the singularity.
+
+Concrete mechanisms implement the abstract methods (plain numpy, generated from a sympy
+derivation where it helps); the inverse kinematics and the force matrix are common.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Sequence, Tuple
+
+import numpy as np
+
+
+class WorkspaceError(ValueError):
+    """A task pose the mechanism cannot reach (or reaches only through a singularity of J)."""
+
+
+class ClosedChainMechanism(ABC):
+    """Abstract closed-chain mechanism; see the module docstring for the equations.
+
+    Class attributes to define: ``name``, ``joint_names`` (``eta``, length ``N``),
+    ``joint_units``, ``actuated`` (indices into ``eta`` of the actuated joints, in actuator
+    order), ``actuator_names``, ``actuator_units``, ``task_names``, ``task_units``,
+    ``dependent_row`` (index of the row of ``A^T`` that the consistency combination
+    expresses through the others; the robust inverse dynamics replaces it).
+    """
+
+    name: str
+    joint_names: Tuple[str, ...]
+    joint_units: Tuple[str, ...]
+    actuated: Tuple[int, ...]
+    actuator_names: Tuple[str, ...]
+    actuator_units: Tuple[str, ...]
+    task_names: Tuple[str, ...]
+    task_units: Tuple[str, ...]
+    dependent_row: int
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.joint_names)
+
+    @property
+    def n_actuators(self) -> int:
+        return len(self.actuated)
+
+    # ------------------------------------------------------------------ kinematics
+    @abstractmethod
+    def task(self, eta: np.ndarray) -> np.ndarray:
+        """Task coordinates ``x = f(eta)``."""
+
+    @abstractmethod
+    def closure(self, eta: np.ndarray) -> np.ndarray:
+        """Loop-closure residual ``Phi(eta)`` [m] (zero on the closed mechanism)."""
+
+    @abstractmethod
+    def jacobian(self, eta: np.ndarray) -> np.ndarray:
+        """``J = [Gamma_P; G]`` (``N x N``)."""
+
+    @abstractmethod
+    def jacobian_rate(self, eta: np.ndarray, eta_d: np.ndarray) -> np.ndarray:
+        """``dJ/dt``."""
+
+    @abstractmethod
+    def jacobian_second_rate(self, eta, eta_d, eta_dd) -> np.ndarray:
+        """``d^2 J / dt^2``."""
+
+    @abstractmethod
+    def initial_guess(self, x: np.ndarray) -> np.ndarray:
+        """A starting point for Newton's method on the chosen assembly branch."""
+
+    # ------------------------------------------------------------------ dynamics
+    @abstractmethod
+    def mass_matrix(self, eta: np.ndarray) -> np.ndarray:
+        """``M(eta)`` of the open tree."""
+
+    @abstractmethod
+    def mass_matrix_rate(self, eta: np.ndarray, eta_d: np.ndarray) -> np.ndarray:
+        """``dM/dt``."""
+
+    @abstractmethod
+    def bias(self, eta: np.ndarray, eta_d: np.ndarray) -> np.ndarray:
+        """``R(eta, eta_d)``: velocity terms and gravity, ``M eta_dd + R = Q``."""
+
+    @abstractmethod
+    def bias_rate(self, eta, eta_d, eta_dd) -> np.ndarray:
+        """``dR/dt``."""
+
+    @abstractmethod
+    def singularity_angle(self, eta: np.ndarray) -> float:
+        """Signed angle [rad] that is zero at the drive singularity."""
+
+    @abstractmethod
+    def consistency_coefficients(self, eta: np.ndarray) -> np.ndarray:
+        """``c(eta)`` with ``c^T A^T = 0`` at the singularity, ``c[dependent_row] = 1``."""
+
+    @abstractmethod
+    def consistency_coefficients_rate(self, eta, eta_d) -> np.ndarray:
+        """``dc/dt``."""
+
+    @abstractmethod
+    def kinetic_energy(self, eta, eta_d) -> float:
+        """``0.5 eta_d^T M eta_d`` computed independently (from the body velocities)."""
+
+    @abstractmethod
+    def potential_energy(self, eta) -> float:
+        """Gravitational potential energy [J]."""
+
+    # ------------------------------------------------------------------ common
+    def gamma_p(self, eta) -> np.ndarray:
+        return self.jacobian(eta)[: self.n_actuators]
+
+    def closure_jacobian(self, eta) -> np.ndarray:
+        """``G``."""
+        return self.jacobian(eta)[self.n_actuators:]
+
+    def selection(self) -> np.ndarray:
+        """``Z`` (``n x N``)."""
+        z = np.zeros((self.n_actuators, self.n_joints))
+        z[np.arange(self.n_actuators), list(self.actuated)] = 1.0
+        return z
+
+    def force_matrix(self, eta) -> np.ndarray:
+        """``A^T = [Z^T  G^T]`` (eq. 8)."""
+        return np.hstack([self.selection().T, self.closure_jacobian(eta).T])
+
+    def det_a(self, eta) -> float:
+        return float(np.linalg.det(self.force_matrix(eta)))
+
+    def inverse_kinematics(self, x, x_d=None, x_dd=None, x_ddd=None, guess=None,
+                           tolerance: float = 1e-13, max_iterations: int = 50):
+        """``(eta, eta_d, eta_dd, eta_ddd)`` for the task and its derivatives.
+
+        Position by Newton's method on ``[f(eta) - x; Phi(eta)] = 0`` from ``guess`` (the
+        assembly branch: default :meth:`initial_guess`), then the linear velocity,
+        acceleration and jerk levels of the module docstring. Missing derivatives are
+        taken as zero. Raises :class:`WorkspaceError` when Newton's method fails.
+        """
+        x = np.asarray(x, dtype=float)
+        n = self.n_actuators
+        eta = np.array(self.initial_guess(x) if guess is None else guess, dtype=float)
+        for _ in range(max_iterations):
+            residual = np.concatenate([self.task(eta) - x, self.closure(eta)])
+            if np.max(np.abs(residual)) < tolerance:
+                break
+            try:
+                eta = eta - np.linalg.solve(self.jacobian(eta), residual)
+            except np.linalg.LinAlgError:
+                raise WorkspaceError(f"task pose x = {x.tolist()} is at a singularity of the "
+                                     f"kinematic Jacobian") from None
+            if not np.all(np.isfinite(eta)):
+                break
+        else:
+            residual = np.concatenate([self.task(eta) - x, self.closure(eta)])
+        if not np.all(np.isfinite(eta)) or np.max(np.abs(residual)) > 1e3 * tolerance + 1e-10:
+            raise WorkspaceError(f"task pose x = {x.tolist()} is outside the workspace of the "
+                                 f"{self.name} (inverse kinematics did not converge)")
+        zeros = np.zeros(self.n_joints - n)
+
+        def rhs(task_term):
+            return np.concatenate([np.zeros(n) if task_term is None else task_term, zeros])
+        J = self.jacobian(eta)
+        eta_d = np.linalg.solve(J, rhs(x_d))
+        J_dot = self.jacobian_rate(eta, eta_d)
+        eta_dd = np.linalg.solve(J, rhs(x_dd) - J_dot @ eta_d)
+        J_ddot = self.jacobian_second_rate(eta, eta_d, eta_dd)
+        eta_ddd = np.linalg.solve(J, rhs(x_ddd) - 2.0 * J_dot @ eta_dd - J_ddot @ eta_d)
+        return eta, eta_d, eta_dd, eta_ddd
