@@ -25,9 +25,19 @@ def _parse_assignment(text: str):
     return name, int(number) if value.strip().lstrip("+-").isdigit() else number
 
 
-def _apply_overrides(system, args) -> None:
-    for assignment in getattr(args, "set", None) or []:
-        system.set(*_parse_assignment(assignment))
+def _assignments(args) -> list:
+    return [_parse_assignment(a) for a in getattr(args, "set", None) or []]
+
+
+def _apply_overrides(system, args, design=()) -> None:
+    for name, value in _assignments(args):
+        if name in design:
+            continue
+        if name in system.design:
+            raise ConfigurationError(
+                f"{name} is a design parameter of scenario {system.scenario!r}: it is fixed "
+                f"in an exported system; export again with --set {name}=VALUE")
+        system.set(name, value)
     if getattr(args, "step", None) is not None:
         system.step = args.step
     if getattr(args, "stop", None) is not None:
@@ -39,10 +49,12 @@ def _apply_overrides(system, args) -> None:
 def _scenario_system(name: str, args=None):
     from .scenarios import get
     scenario = get(name)
-    system = scenario.build()
+    design = {p.name for p in scenario.design_parameters}
+    values = {n: v for n, v in _assignments(args)} if args is not None else {}
+    system = scenario.system(**{n: v for n, v in values.items() if n in design})
     if args is not None:
         system.resolve(getattr(args, "fmu_dir", None))
-        _apply_overrides(system, args)
+        _apply_overrides(system, args, design)
     return scenario, system
 
 
@@ -94,7 +106,7 @@ def cmd_list(args) -> int:
     return 0
 
 
-def describe(system) -> str:
+def describe(system, scenario=None) -> str:
     """A readable listing of a resolved system (used by ``mcosim show``)."""
     lines = [f"system {system.name}: {system.description}".rstrip(": "),
              f"  step {system.step:g} s, stop {system.stop:g} s, algorithm {system.algorithm}",
@@ -119,6 +131,12 @@ def describe(system) -> str:
     for p in system.parameters.values():
         unit = f" {p.unit}" if p.unit else ""
         lines.append(f"  {p.name} = {p.value}{unit}  -> {', '.join(p.targets)}   {p.description}")
+    if scenario is not None and scenario.design_parameters:
+        lines += ["", "design parameters (--set NAME=VALUE; the build derives values from them):"]
+        for p in scenario.design_parameters:
+            value = system.design.get(p.name, p.default)
+            lines.append(f"  {p.name} = {value:g} {p.unit}   default {p.default:g}   "
+                         f"{p.description}")
     return "\n".join(lines)
 
 
@@ -128,8 +146,8 @@ def cmd_show(args) -> int:
         with open_ssp(args.scenario) as system:
             print(describe(system.resolve()))
         return 0
-    _, system = _scenario_system(args.scenario, args)
-    print(describe(system))
+    scenario, system = _scenario_system(args.scenario, args)
+    print(describe(system, scenario))
     return 0
 
 

@@ -127,6 +127,8 @@ def _write_annotation(sys_el, system: System) -> None:
         if component.step_multiple != 1:
             etree.SubElement(settings, f"{{{MCOSIM}}}StepMultiple", component=name,
                              value=str(component.step_multiple))
+    for name, value in system.design.items():
+        etree.SubElement(settings, f"{{{MCOSIM}}}DesignParameter", name=name, value=repr(value))
     for p in system.parameters.values():
         p_el = etree.SubElement(settings, f"{{{MCOSIM}}}Parameter", name=p.name,
                                 value=repr(p.value))
@@ -225,6 +227,8 @@ def read_ssd(text: bytes, folder: Path) -> System:
         system.connect(f"{c_el.get('startElement')}.{c_el.get('startConnector')}",
                        f"{c_el.get('endElement')}.{c_el.get('endConnector')}")
     if run is not None:
+        system.design = {d.get("name"): float(d.get("value"))
+                         for d in run.findall("mc:DesignParameter", NS)}
         for m_el in run.findall("mc:StepMultiple", NS):
             system.components[m_el.get("component")].step_multiple = int(m_el.get("value"))
         for p_el in run.findall("mc:Parameter", NS):

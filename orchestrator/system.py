@@ -96,6 +96,7 @@ class System:
         self.connections: List[Connection] = []
         self.parameters: Dict[str, SystemParameter] = {}
         self.interfaces: Dict[str, FmuInterface] = {}
+        self.design: Dict[str, float] = {}  # design parameters the scenario was built with
 
     # ------------------------------------------------------------------ building
     def add(self, name: str, fmu: str, parameters: Optional[Dict[str, object]] = None,

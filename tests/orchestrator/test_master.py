@@ -15,7 +15,7 @@ from orchestrator.system import System
 
 
 def surface_probe(algorithm="gauss-seidel"):
-    system = get("surface-probe").build()
+    system = get("surface-probe").system()
     system.algorithm = algorithm
     return system
 

@@ -12,7 +12,7 @@ from orchestrator.ssp import ANNOTATION_TYPE, NS, open_ssp, validate_ssd, write_
 
 
 def test_round_trip_gives_identical_system_and_results(package_fmus, tmp_path):
-    system = get("surface-probe").build()
+    system = get("surface-probe").system()
     system.set("stiffness", 3e4)
     system.components["surface"].step_multiple = 2
     system.algorithm = "jacobi"
@@ -32,7 +32,7 @@ def test_round_trip_gives_identical_system_and_results(package_fmus, tmp_path):
 
 
 def test_exported_ssd_is_valid_ssp_with_flattened_bindings(package_fmus, tmp_path):
-    path = write_ssp(get("surface-probe").build(), tmp_path / "probe.ssp")
+    path = write_ssp(get("surface-probe").system(), tmp_path / "probe.ssp")
     with zipfile.ZipFile(path) as archive:
         names = set(archive.namelist())
         root = etree.fromstring(archive.read("SystemStructure.ssd"))
