@@ -40,7 +40,8 @@ import math
 from typing import Callable, Dict, Iterable, List, Optional, Sequence
 
 import numpy as np
-from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu import (Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real,
+                       String)
 from pythonfmu.enums import Fmi2Status
 from xml.etree.ElementTree import Element, SubElement
 
@@ -60,6 +61,8 @@ UNIT_EXPONENTS: Dict[str, Dict[str, int]] = {
     "kg.m2": {"kg": 1, "m": 2},
     "N": {"kg": 1, "m": 1, "s": -2},
     "N.m": {"kg": 1, "m": 2, "s": -2},
+    "N.m/s": {"kg": 1, "m": 2, "s": -3},
+    "N/s": {"kg": 1, "m": 1, "s": -3},
     "N/m": {"kg": 1, "s": -2},
     "N.s/m": {"kg": 1, "s": -1},
     "N.m2": {"kg": 1, "m": 3, "s": -2},
@@ -127,6 +130,7 @@ class CosimSlave(Fmi2Slave):
         self.v: Dict[str, float] = {}
         self.time = 0.0
         self._ranges: Dict[str, tuple] = {}
+        self._choices: Dict[str, tuple] = {}
         self._units: Dict[str, str] = {}
         self._inputs: List[str] = []
         self._outputs: List[str] = []
@@ -138,7 +142,7 @@ class CosimSlave(Fmi2Slave):
 
     # ------------------------------------------------------------------ declaration
     def _register(self, name, start, causality, variability, description, unit,
-                  minimum=None, maximum=None, integer=False):
+                  minimum=None, maximum=None, integer=False, choices=None):
         self.v[name] = start
 
         def getter(key=name):
@@ -161,7 +165,10 @@ class CosimSlave(Fmi2Slave):
         initial = Fmi2Initial.exact if causality == Fmi2Causality.output else None
         common = dict(causality=causality, variability=variability, description=description,
                       initial=initial, getter=getter, setter=setter)
-        if integer:
+        if choices is not None:
+            var = String(name, **common)
+            self._choices[name] = tuple(choices)
+        elif integer:
             var = RangedInteger(name, minimum, maximum, **common)
         else:
             var = UnitReal(name, unit, minimum, maximum, **common)
@@ -180,6 +187,12 @@ class CosimSlave(Fmi2Slave):
         """Declare a fixed integer parameter (e.g. a choice) with its range."""
         self._register(name, int(start), Fmi2Causality.parameter, Fmi2Variability.fixed,
                        description, None, minimum, maximum, integer=True)
+
+    def choice_parameter(self, name: str, start: str, description: str,
+                         choices: Sequence[str]):
+        """Declare a fixed string parameter that must be one of ``choices``."""
+        self._register(name, str(start), Fmi2Causality.parameter, Fmi2Variability.fixed,
+                       f"{description} (one of: {', '.join(choices)})", None, choices=choices)
 
     def vector_parameter(self, name: str, start: Sequence[float], unit: str,
                          description: str, minimum=-math.inf, maximum=math.inf):
@@ -240,8 +253,12 @@ class CosimSlave(Fmi2Slave):
 
     # ------------------------------------------------------------------ error handling
     def _check_parameter_ranges(self) -> None:
+        for name, choices in self._choices.items():
+            if self.v[name] not in choices:
+                raise InvalidValue(f"parameter {name} = {self.v[name]!r} is not one of: "
+                                   f"{', '.join(choices)}")
         for name, (low, high) in self._ranges.items():
-            if name in self._inputs or name in self._outputs:
+            if name in self._inputs or name in self._outputs or name in self._choices:
                 continue
             value = self.v[name]
             low = -math.inf if low is None else low

@@ -6,7 +6,8 @@ runs can be compared bit for bit. ``summary.json`` records the run (system, algo
 step, stop, step order, ``wall_time_s`` of the stepping loop alone, ``realtime_factor``,
 the system-level parameter values, ``status``) and the scenario's key figures. When a
 component fails, everything recorded up to the failure is still written and the summary
-says which component failed, in which call, when, and why.
+says which component failed, in which call, when, and why, with the scenario's figures
+computed on what was recorded.
 """
 from __future__ import annotations
 
@@ -96,6 +97,11 @@ def execute(system: System, out, summarize: Optional[Callable] = None,
             write_csv(results, out / "results.csv")
             summary.update(steps_completed=len(results.time) - 1,
                            wall_time_s=results.info.get("wall_time_s"))
+            if summarize is not None and len(results.time) > 1:
+                try:  # the figures up to the failure are still worth having
+                    summary["figures"] = summarize(system, results)
+                except Exception as problem:
+                    summary["figures_error"] = str(problem)
         (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         raise
     finally:
