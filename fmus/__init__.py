@@ -7,4 +7,6 @@ FMUs built from scripts of the same name would collide in one process).
 FMU_SCRIPTS = {
     "CompliantSurface": "compliant_surface_fmu.py",
     "LineTrajectory": "line_trajectory_fmu.py",
+    "ClosedChainPlant": "closed_chain_plant_fmu.py",
+    "SingularityRobustID": "singularity_robust_id_fmu.py",
 }

@@ -1,11 +1,12 @@
 """Build the package's FMUs with pythonfmu, skipping those whose sources did not change.
 
 Each FMU in :data:`fmus.FMU_SCRIPTS` is built from its script with ``components/`` and the
-common slave base (``fmus/slave.py``) bundled into the FMU's resources, as
-``pythonfmu build -f fmus/<script> components <staged fmus package> --no-external-tool``.
-A content hash of everything that goes into an FMU (the script, the slave base, every
-file of ``components/`` and the pythonfmu version) is stored next to it; an FMU whose
-hash matches is not rebuilt. Building needs no network.
+shared FMU modules (every module of ``fmus/`` that is not an FMU script: the slave base
+``slave.py`` and the port declarations shared by several FMUs) bundled into the FMU's
+resources, as ``pythonfmu build -f fmus/<script> components <staged fmus package>
+--no-external-tool``. A content hash of everything that goes into an FMU (the script, the
+shared modules, every file of ``components/`` and the pythonfmu version) is stored next
+to it; an FMU whose hash matches is not rebuilt. Building needs no network.
 """
 from __future__ import annotations
 
@@ -25,8 +26,13 @@ import fmus
 
 FMUS_DIR = Path(fmus.__file__).resolve().parent
 COMPONENTS_DIR = Path(components.__file__).resolve().parent
-SLAVE_BASE = FMUS_DIR / "slave.py"
 HASH_SUFFIX = ".source-hash"
+
+
+def shared_modules() -> list:
+    """The modules of ``fmus/`` bundled into every FMU (all but the FMU scripts)."""
+    scripts = set(fmus.FMU_SCRIPTS.values()) | {"__init__.py"}
+    return sorted(p for p in FMUS_DIR.glob("*.py") if p.name not in scripts)
 
 
 class BuildError(RuntimeError):
@@ -65,7 +71,7 @@ def _script(identifier: str) -> Path:
 def source_hash(identifier: str) -> str:
     """SHA-256 of every source that goes into the FMU ``identifier``."""
     digest = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\n".encode())
-    files = [_script(identifier), SLAVE_BASE]
+    files = [_script(identifier)] + shared_modules()
     files += sorted(p for p in COMPONENTS_DIR.rglob("*.py") if "__pycache__" not in p.parts)
     for path in files:
         digest.update(str(path.relative_to(FMUS_DIR.parent)).encode() + b"\0")
@@ -87,8 +93,8 @@ def is_current(identifier: str, out: Optional[Path] = None) -> bool:
 def build_script(script: Path, out: Path) -> Path:
     """Build the FMU defined by the slave ``script`` into ``out``; returns its path.
 
-    The script may subclass :class:`fmus.slave.CosimSlave`: ``components/`` and the slave
-    base are bundled with it. The FMU is named after the slave class (pythonfmu's model
+    The script may subclass :class:`fmus.slave.CosimSlave`: ``components/`` and the shared
+    FMU modules are bundled with it. The FMU is named after the slave class (pythonfmu's model
     identifier) and replaces an older file atomically.
     """
     out = Path(out)
@@ -96,9 +102,10 @@ def build_script(script: Path, out: Path) -> Path:
     with tempfile.TemporaryDirectory(prefix="mcosim-build-") as temp:
         staging = Path(temp) / "fmus"
         staging.mkdir()
-        # The FMU gets the slave base as package ``fmus`` but none of the other scripts.
-        (staging / "__init__.py").write_text('"""Slave base bundled into an FMU."""\n')
-        shutil.copy2(SLAVE_BASE, staging / "slave.py")
+        # The FMU gets the shared modules as package ``fmus`` but none of the other scripts.
+        (staging / "__init__.py").write_text('"""Shared FMU modules bundled into an FMU."""\n')
+        for module in shared_modules():
+            shutil.copy2(module, staging / module.name)
         dest = Path(temp) / "out"
         command = [sys.executable, "-m", "pythonfmu", "build", "-f", str(script),
                    "-d", str(dest), "--no-external-tool", str(COMPONENTS_DIR), str(staging)]

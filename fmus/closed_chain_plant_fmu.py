@@ -1,0 +1,94 @@
+"""FMU ``ClosedChainPlant``: constrained forward dynamics of a closed-chain mechanism.
+
+``M eta_dd + R = Z^T T + G^T lambda`` with the loop closure enforced
+(:class:`components.closed_chain.forward_dynamics.ConstrainedDynamics`), for the mechanism
+chosen by ``mechanism`` (see :mod:`fmus.closed_chain_ports` for the ports). The actuator
+forces are held over a communication step, with a first-order hold when their rates are
+connected (``T + T_dot (t - t_n)``); the step is integrated in ``substeps`` sub-steps.
+The mechanism starts at rest in the task pose ``x0``.
+"""
+import numpy as np
+
+from components.closed_chain.forward_dynamics import ConstrainedDynamics
+from fmus.closed_chain_ports import (ACTUATOR_UNITS, JOINT_UNITS, RATE_UNITS, build_mechanism,
+                                     declare_actuator_ports, declare_mechanism_parameters)
+from fmus.slave import CosimSlave, InvalidValue
+
+
+class ClosedChainPlant(CosimSlave):
+    """Closed-chain mechanism (2-RPR or five-bar) driven by its actuator forces."""
+
+    description = ("Constrained forward dynamics of a closed-chain mechanism (Ider's 2-RPR or "
+                   "five-bar): actuator forces in, joints, task pose and loop closure out")
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        declare_mechanism_parameters(self)
+        self.parameter("x0[1]", 0.8, "m", "Initial task pose: x of the operational point P")
+        self.parameter("x0[2]", 0.916, "m", "Initial task pose: y of the operational point P")
+        self.parameter("x0[3]", 320 * np.pi / 180, "rad",
+                       "Initial task pose: platform orientation (2-RPR only)", -2 * np.pi,
+                       2 * np.pi)
+        self.integer_parameter("substeps", 2, "RK4 sub-steps per communication step", 1, 10000)
+        self.parameter("max_speed", 1e3, "1/s", "Refuse joint rates above this (divergence "
+                       "guard; rad/s or m/s)", minimum=0.0)
+        declare_actuator_ports(self, "input")
+        for name, unit in JOINT_UNITS.items():
+            self.output(name, unit, f"Joint coordinate {name}")
+        for name, unit in JOINT_UNITS.items():
+            self.output(f"{name}_dot", RATE_UNITS[unit], f"Joint rate d{name}/dt")
+        self.output("x_P", "m", "Task: x of the operational point P")
+        self.output("y_P", "m", "Task: y of the operational point P")
+        self.output("phi_P", "rad", "Task: platform orientation (2-RPR; 0 for the five-bar)")
+        self.output("v_xP", "m/s", "Task velocity: dx_P/dt")
+        self.output("v_yP", "m/s", "Task velocity: dy_P/dt")
+        self.output("omega_P", "rad/s", "Task velocity: dphi_P/dt")
+        self.output("closure_residual", "m", "Loop-closure residual max |Phi(eta)|")
+        self.output("det_A", "m2", "det A of the force coefficient matrix A^T = [Z^T G^T]")
+        self.output("singularity_angle", "rad", "Signed angle, zero at the drive singularity")
+        self.mechanism = None
+        self.dynamics = None
+        self.eta = self.eta_d = None
+
+    def build_component(self):
+        self.mechanism = build_mechanism(self)
+        self.dynamics = ConstrainedDynamics(self.mechanism)
+        n_task = len(self.mechanism.task_names)
+        x0 = np.array([self.v[f"x0[{i + 1}]"] for i in range(n_task)])
+        self.eta = self.mechanism.inverse_kinematics(x0)[0]
+        self.eta_d = np.zeros_like(self.eta)
+
+    def _actuator_inputs(self):
+        names = self.mechanism.actuator_names
+        force = np.array([self.finite_input(n) for n in names])
+        rate = np.array([self.finite_input(f"{n}_dot") for n in names])
+        return force, rate
+
+    def advance(self, t, h):
+        force, rate = self._actuator_inputs()
+        eta, eta_d = self.dynamics.step(self.eta, self.eta_d, t, h, force, rate,
+                                        substeps=self.v["substeps"])
+        if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(eta_d))) or \
+                np.max(np.abs(eta_d)) > self.v["max_speed"]:
+            raise InvalidValue(
+                f"the motion diverged in the step from t = {t:.6g} s (joint rates "
+                f"{np.round(eta_d, 3).tolist()} exceed max_speed = {self.v['max_speed']:g}); "
+                f"actuator forces {dict(zip(self.mechanism.actuator_names, force.tolist()))}")
+        self.eta, self.eta_d = eta, eta_d
+
+    def compute_outputs(self):
+        mech, eta, eta_d = self.mechanism, self.eta, self.eta_d
+        for name in ACTUATOR_UNITS:
+            self.finite_input(name)
+        for name in JOINT_UNITS:
+            self.v[name] = self.v[f"{name}_dot"] = 0.0
+        for i, name in enumerate(mech.joint_names):
+            self.v[name], self.v[f"{name}_dot"] = float(eta[i]), float(eta_d[i])
+        x, v = mech.task(eta), mech.gamma_p(eta) @ eta_d
+        x, v = np.append(x, [0.0] * (3 - len(x))), np.append(v, [0.0] * (3 - len(v)))
+        for i, (name, rate) in enumerate((("x_P", "v_xP"), ("y_P", "v_yP"),
+                                           ("phi_P", "omega_P"))):
+            self.v[name], self.v[rate] = float(x[i]), float(v[i])
+        self.v["closure_residual"] = float(np.max(np.abs(mech.closure(eta))))
+        self.v["det_A"] = mech.det_a(eta)
+        self.v["singularity_angle"] = float(mech.singularity_angle(eta))

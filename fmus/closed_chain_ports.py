@@ -1,0 +1,64 @@
+"""Port declarations shared by the closed-chain FMUs (plant and inverse dynamics).
+
+Both FMUs serve every mechanism of :mod:`components.closed_chain.mechanisms`, chosen by
+the parameter ``mechanism``. Their ports are the union of the mechanisms' named
+coordinates, each with its own unit; a mechanism uses the ones it has (the 2-RPR: joints
+``theta1 zeta1 theta2 zeta2 theta3``, actuators ``T1 F1 F2``; the five-bar: joints
+``theta1 .. theta4``, actuators ``T1 T2``), the others stay zero. The data of each
+mechanism are parameters named ``<prefix>.<name>`` (``twoRPR.m1``, ``fiveBar.r1``: FMI
+names cannot start with a digit).
+"""
+import math
+
+from components.closed_chain.mechanisms import MECHANISMS, make_mechanism, parameter_defaults
+
+JOINT_UNITS = {"theta1": "rad", "theta2": "rad", "theta3": "rad", "theta4": "rad",
+               "zeta1": "m", "zeta2": "m"}
+RATE_UNITS = {"rad": "rad/s", "m": "m/s", "N.m": "N.m/s", "N": "N/s"}
+ACTUATOR_UNITS = {"T1": "N.m", "T2": "N.m", "F1": "N", "F2": "N"}
+DATA_UNITS = {"kg": ("m1", "m2", "m3", "m4", "m5"),
+              "kg.m2": ("I1", "I2", "I3", "I4", "I5"),
+              "rad": ("alpha", "beta"),
+              "m/s2": ("gravity",)}
+UNDECLARED_DATA = ("zeta_min", "zeta_max")  # stroke limits: not exposed (no finite default)
+PREFIX = {"2rpr": "twoRPR", "fivebar": "fiveBar"}
+
+
+def data_unit(name: str) -> str:
+    for unit, names in DATA_UNITS.items():
+        if name in names:
+            return unit
+    return "m"
+
+
+def declare_mechanism_parameters(slave) -> None:
+    """``mechanism`` and every mechanism's data as parameters ``<prefix>.<name>``."""
+    slave.choice_parameter("mechanism", "2rpr", "Closed-chain mechanism", tuple(MECHANISMS))
+    for mechanism in MECHANISMS:
+        for name, default in parameter_defaults(mechanism).items():
+            if name in UNDECLARED_DATA:
+                continue
+            bounds = (-2 * math.pi, 2 * math.pi) if data_unit(name) == "rad" else (0.0, math.inf)
+            slave.parameter(f"{PREFIX[mechanism]}.{name}", default, data_unit(name),
+                            f"{mechanism} data: {name}", *bounds)
+
+
+def build_mechanism(slave):
+    """The mechanism chosen by the slave's parameters."""
+    mechanism = slave.v["mechanism"]
+    values = {name: slave.v[f"{PREFIX[mechanism]}.{name}"] for name in parameter_defaults(mechanism)
+              if name not in UNDECLARED_DATA}
+    return make_mechanism(mechanism, values)
+
+
+def declare_actuator_ports(slave, causality: str, depends_on=()) -> None:
+    """Actuator forces and their rates, as inputs or outputs."""
+    for name, unit in ACTUATOR_UNITS.items():
+        for port, port_unit, text in ((name, unit, "actuator force/torque"),
+                                      (f"{name}_dot", RATE_UNITS[unit], "rate of")):
+            description = (f"{text} {name}" if port == name else f"{text} {name} (first-order "
+                           f"hold; 0 = zero-order hold)")
+            if causality == "input":
+                slave.input(port, 0.0, port_unit, description)
+            else:
+                slave.output(port, port_unit, description, depends_on=depends_on)

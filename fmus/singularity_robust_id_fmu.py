@@ -1,0 +1,96 @@
+"""FMU ``SingularityRobustID``: Ider's singularity-robust inverse dynamics along a task motion.
+
+From the desired motion of the operational point (position, velocity, acceleration and
+jerk of ``x_P, y_P``, e.g. from ``LineTrajectory``; the 2-RPR platform keeps the constant
+orientation ``phi``) the FMU solves the inverse kinematics to jerk level
+(:meth:`~components.closed_chain.mechanism.ClosedChainMechanism.inverse_kinematics`,
+following the assembly branch from the previous solution) and the inverse dynamics
+(:func:`components.closed_chain.inverse_dynamics.inverse_dynamics`): eq. (8), or inside
+``|singularity angle| <= eps`` the full-rank system (22) with the jerk-level modified
+equation. It outputs the actuator forces and their rates (for a first-order hold in the
+plant), the constraint forces, the singularity angle, an in-band flag and the
+consistency residual. Forces beyond ``force_limit`` (the trajectory violates the
+consistency condition) are an error, reported instead of passing on unbounded values.
+"""
+import numpy as np
+
+from components.closed_chain.inverse_dynamics import inverse_dynamics
+from fmus.closed_chain_ports import (ACTUATOR_UNITS, build_mechanism, declare_actuator_ports,
+                                     declare_mechanism_parameters)
+from fmus.slave import CosimSlave, InvalidValue
+
+DESIRED = (("x_d", "m"), ("v_d", "m/s"), ("a_d", "m/s2"), ("j_d", "m/s3"))
+
+
+class SingularityRobustID(CosimSlave):
+    """Actuator forces of a closed-chain mechanism along a desired task motion."""
+
+    description = ("Singularity-robust inverse dynamics (Ider): actuator forces along a task "
+                   "motion through a drive singularity, jerk-level modified equation in a band")
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        declare_mechanism_parameters(self)
+        self.parameter("phi", 320 * np.pi / 180, "rad",
+                       "Constant platform orientation of the task (2-RPR)", -2 * np.pi, 2 * np.pi)
+        self.parameter("eps", 0.5 * np.pi / 180, "rad",
+                       "Half-width of the band |singularity angle| <= eps of the modified "
+                       "equation", minimum=1e-9, maximum=np.pi)
+        self.choice_parameter("mode", "robust", "robust: modified equation in the band; "
+                              "plain: eq. (8) everywhere", ("robust", "plain"))
+        self.parameter("force_limit", 1e4, "N", "Largest admissible |actuator force| "
+                       "(torques in N.m against the same number)", minimum=0.0)
+        for name, unit in DESIRED:
+            start = [0.8, 0.916] if name == "x_d" else [0.0, 0.0]  # the paper's P0
+            self.vector_input(name, start, unit, f"Desired {name[0]}-level motion of P")
+        every = tuple(name for name, _ in DESIRED)
+        declare_actuator_ports(self, "output", depends_on=every)
+        for i in (1, 2):
+            self.output(f"lambda[{i}]", "N", f"Cut-joint constraint force lambda_{i}",
+                        depends_on=every)
+        self.output("singularity_angle", "rad", "Signed angle, zero at the drive singularity",
+                    depends_on=("x_d",))
+        self.output("in_band", "1", "1 while the modified equation is used", depends_on=("x_d",))
+        self.output("consistency_residual", "N.m", "c^T (M eta_dd + R) (eq. 46)",
+                    depends_on=every)
+        self.output("condition_number", "1", "Condition number of the solved system",
+                    depends_on=("x_d",))
+        self.mechanism = None
+        self.guess = None
+
+    def build_component(self):
+        self.mechanism = build_mechanism(self)
+        self.guess = None
+
+    def _task(self, name):
+        value = self.finite_input(name, 2)
+        if len(self.mechanism.task_names) == 3:
+            return np.append(value, self.v["phi"] if name == "x_d" else 0.0)
+        return value
+
+    def compute_outputs(self):
+        mech = self.mechanism
+        motion = mech.inverse_kinematics(*(self._task(n) for n, _ in DESIRED), guess=self.guess)
+        result = inverse_dynamics(mech, *motion, eps=self.v["eps"], mode=self.v["mode"])
+        forces = dict(zip(mech.actuator_names, result.T))
+        limit = self.v["force_limit"]
+        worst = max(forces, key=lambda n: abs(forces[n]))
+        if not np.all(np.isfinite(result.tau)) or abs(forces[worst]) > limit:
+            raise InvalidValue(
+                f"actuator force {worst} = {forces[worst]:.6g} {ACTUATOR_UNITS[worst]} at "
+                f"t = {self.time:.6g} s exceeds force_limit = {limit:g} (singularity angle "
+                f"{np.degrees(result.singularity_angle):.4g} deg, consistency residual "
+                f"{result.consistency_residual:.4g}): the trajectory violates the "
+                f"consistency condition at the drive singularity")
+        if self._initialized:  # follow the branch of the motion, not of start values
+            self.guess = motion[0]
+        for name in ACTUATOR_UNITS:
+            self.v[name] = self.v[f"{name}_dot"] = 0.0
+        for name, value, rate in zip(mech.actuator_names, result.T, result.T_dot):
+            self.v[name], self.v[f"{name}_dot"] = float(value), float(rate)
+        for i, value in enumerate(result.lambda_[:2]):
+            self.v[f"lambda[{i + 1}]"] = float(value)
+        self.v["singularity_angle"] = result.singularity_angle
+        self.v["in_band"] = 1.0 if result.in_band else 0.0
+        self.v["consistency_residual"] = result.consistency_residual
+        self.v["condition_number"] = min(result.condition_number, 1e300)
