@@ -20,7 +20,6 @@ DATA_UNITS = {"kg": ("m1", "m2", "m3", "m4", "m5"),
               "kg.m2": ("I1", "I2", "I3", "I4", "I5"),
               "rad": ("alpha", "beta"),
               "m/s2": ("gravity",)}
-UNDECLARED_DATA = ("zeta_min", "zeta_max")  # stroke limits: not exposed (no finite default)
 PREFIX = {"2rpr": "twoRPR", "fivebar": "fiveBar"}
 
 
@@ -36,8 +35,6 @@ def declare_mechanism_parameters(slave) -> None:
     slave.choice_parameter("mechanism", "2rpr", "Closed-chain mechanism", tuple(MECHANISMS))
     for mechanism in MECHANISMS:
         for name, default in parameter_defaults(mechanism).items():
-            if name in UNDECLARED_DATA:
-                continue
             bounds = (-2 * math.pi, 2 * math.pi) if data_unit(name) == "rad" else (0.0, math.inf)
             slave.parameter(f"{PREFIX[mechanism]}.{name}", default, data_unit(name),
                             f"{mechanism} data: {name}", *bounds)
@@ -46,9 +43,11 @@ def declare_mechanism_parameters(slave) -> None:
 def build_mechanism(slave):
     """The mechanism chosen by the slave's parameters."""
     mechanism = slave.v["mechanism"]
-    values = {name: slave.v[f"{PREFIX[mechanism]}.{name}"] for name in parameter_defaults(mechanism)
-              if name not in UNDECLARED_DATA}
-    return make_mechanism(mechanism, values)
+    values = {name: slave.v[f"{PREFIX[mechanism]}.{name}"] for name in parameter_defaults(mechanism)}
+    try:
+        return make_mechanism(mechanism, values)
+    except ValueError as error:
+        raise ValueError(f"parameters {PREFIX[mechanism]}.*: {error}") from None
 
 
 def declare_actuator_ports(slave, causality: str, depends_on=()) -> None:

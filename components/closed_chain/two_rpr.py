@@ -77,8 +77,9 @@ class TwoRPRParameters:
     from B towards A), ``g3 = |CG3|``, ``g4 = |DG4|`` (back from D towards C),
     ``g5 = |BG5|`` at ``angle G5BD = beta``; ``I1..I5`` are centroidal inertias.
     ``zeta_min < zeta <= zeta_max`` is the leg stroke accepted by the inverse kinematics;
-    the paper gives none, so the defaults only exclude degenerate (zero or negative)
-    legs.
+    the paper gives none: ``zeta_max = 3 m`` is our plausible stroke for a 1 m base (the
+    paper's task needs 0.79 to 1.48 m), so that far poses are refused as outside the
+    workspace.
 
     Raises
     ------
@@ -108,7 +109,7 @@ class TwoRPRParameters:
     beta: float = 0.0
     gravity: float = 9.81
     zeta_min: float = 0.0
-    zeta_max: float = math.inf
+    zeta_max: float = 3.0
 
     def __post_init__(self):
         for item in fields(self):

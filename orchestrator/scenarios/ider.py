@@ -27,7 +27,7 @@ from components.closed_chain.mechanisms import make_mechanism, parameter_default
 from components.closed_chain.trajectory_design import (cubic_crossing_time,
                                                        design_consistent_trajectory,
                                                        singular_path_length)
-from fmus.closed_chain_ports import PREFIX, UNDECLARED_DATA, data_unit
+from fmus.closed_chain_ports import PREFIX, data_unit
 
 from . import DesignParameter, Scenario, register
 from ..recorder import Results
@@ -63,8 +63,7 @@ def direction(case: IderCase) -> np.ndarray:
 
 
 def data_names(case: IderCase) -> List[str]:
-    return [n for n in parameter_defaults(case.mechanism) if n not in UNDECLARED_DATA
-            and n != "gravity"]
+    return [n for n in parameter_defaults(case.mechanism) if n != "gravity"]
 
 
 def design_parameters(case: IderCase, consistent: bool) -> tuple:
@@ -75,6 +74,8 @@ def design_parameters(case: IderCase, consistent: bool) -> tuple:
                    DesignParameter("vP", case.vP, "m/s", "path speed at the singularity")]
     params.append(DesignParameter("eps", case.eps_deg, "deg", "band |singularity angle| <= eps "
                                   "of the modified equation"))
+    params.append(DesignParameter("hold", 1.0, "1", "coupling of the forces to the plant: "
+                                  "1 = first-order hold (force rates connected), 0 = zero-order"))
     defaults = parameter_defaults(case.mechanism)
     params += [DesignParameter(n, defaults[n], data_unit(n), f"{case.mechanism} data {n}")
                for n in data_names(case)]
@@ -118,9 +119,12 @@ def build_system(case: IderCase, name: str, mode: str, consistent: bool, **value
     system.add("id", "SingularityRobustID", identification)
     for level in ("x_d", "v_d", "a_d", "j_d"):
         system.connect_vector(f"trajectory.{level}", f"id.{level}", 2)
+    if values["hold"] not in (0.0, 1.0):
+        raise ValueError(f"hold = {values['hold']:g} must be 0 (zero-order) or 1 (first-order)")
     for actuator in make_mechanism(case.mechanism).actuator_names:
         system.connect(f"id.{actuator}", f"plant.{actuator}")
-        system.connect(f"id.{actuator}_dot", f"plant.{actuator}_dot")
+        if values["hold"] == 1.0:
+            system.connect(f"id.{actuator}_dot", f"plant.{actuator}_dot")
     return system
 
 

@@ -366,12 +366,12 @@ def test_non_number_parameter_raises():
 
 
 def test_unreachable_poses_raise_workspace_error(model):
-    # The paper gives no leg stroke, so with the default (unbounded) legs the pose
-    # [5, 5, 0] is reachable; with a 2 m stroke it is not.
-    assert model.inverse_kinematics([5.0, 5.0, 0.0])[0][1] > 6.0
-    short = TwoRPR(replace(TwoRPRParameters(), zeta_max=2.0))
-    with pytest.raises(WorkspaceError, match="zeta1 = .* m, the legs allow"):
-        short.inverse_kinematics([5.0, 5.0, 0.0])
+    # The paper gives no leg stroke: with our default 3 m stroke the pose [5, 5, 0] (legs of
+    # about 6.9 m) is outside the workspace; with unbounded legs it is reachable.
+    with pytest.raises(WorkspaceError, match="zeta1 = .* m, the legs allow 0 < zeta <= 3 m"):
+        model.inverse_kinematics([5.0, 5.0, 0.0])
+    unbounded = TwoRPR(replace(TwoRPRParameters(), zeta_max=math.inf))
+    assert unbounded.inverse_kinematics([5.0, 5.0, 0.0])[0][1] > 6.0
     with pytest.raises(WorkspaceError, match="zeta1 = 0 m"):  # B on A: a zero-length leg
         model.inverse_kinematics([0.2, 0.0, 0.0])
     with pytest.raises(WorkspaceError, match="finite"):

@@ -60,10 +60,12 @@ class Instance:
         return self.variables[name].valueReference
 
     def set(self, values: Mapping[str, float]) -> None:
-        """Set Real or Integer variables by name (by their declared type)."""
+        """Set Real, Integer or String variables by name (by their declared type)."""
         for name, value in values.items():
             variable = self.variables[name]
-            if variable.type == "Integer":
+            if variable.type == "String":
+                self.slave.setString([variable.valueReference], [str(value)])
+            elif variable.type == "Integer":
                 self.slave.setInteger([variable.valueReference], [int(value)])
             else:
                 self.slave.setReal([variable.valueReference], [float(value)])
@@ -156,7 +158,7 @@ def fmu_instance(path: Path, instance_name: str = "instance",
 
 @pytest.fixture(scope="session")
 def fmu_paths() -> Dict[str, Path]:
-    """Both FMUs, (re)built from the current sources if needed."""
+    """Every FMU of the package, (re)built from the current sources if needed."""
     return ensure_fmus()
 
 
