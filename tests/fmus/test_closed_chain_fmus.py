@@ -92,12 +92,17 @@ def test_id_gives_the_component_forces_at_rest(open_fmu, id_fmu):
     ({"substeps": 0}, ["substeps = 0", "[1, 10000]"]),
 ])
 def test_plant_refuses_bad_parameters_naming_them(open_fmu, plant_fmu, values, words):
-    with open_fmu(plant_fmu) as plant:
-        plant.set(values)
-        plant.initialize()
-        message = " ".join(plant.errors())
+    assert_refused(open_fmu, plant_fmu, values, words)
+
+
+def assert_refused(open_fmu, path, values, words):
+    """Initialising with ``values`` logs an error containing ``words``; the step discards."""
+    with open_fmu(path) as instance:
+        instance.set(values)
+        instance.initialize()
+        message = " ".join(instance.errors())
         assert all(word in message for word in words), message
-        plant.expect_discarded_step()
+        instance.expect_discarded_step()
 
 
 def test_plant_refuses_nan_forces(open_fmu, plant_fmu):
@@ -114,12 +119,7 @@ def test_plant_refuses_nan_forces(open_fmu, plant_fmu):
     ({"twoRPR.b": -0.4}, ["twoRPR.b = -0.4"]),
 ])
 def test_id_refuses_bad_parameters_naming_them(open_fmu, id_fmu, values, words):
-    with open_fmu(id_fmu) as identification:
-        identification.set(values)
-        identification.initialize()
-        message = " ".join(identification.errors())
-        assert all(word in message for word in words), message
-        identification.expect_discarded_step()
+    assert_refused(open_fmu, id_fmu, values, words)
 
 
 def test_id_refuses_unreachable_poses_and_nan_inputs(open_fmu, id_fmu):
