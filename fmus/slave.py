@@ -11,7 +11,8 @@ delegate to a component of ``components/``:
     write the outputs for the current time, state and inputs;
 ``advance(t, h)``
     advance the internal state from ``t`` to ``t + h`` with the inputs held (zero-order
-    hold over the communication step).
+    hold over the communication step). The inputs are those the master set before
+    ``fmi2DoStep``; outputs are not re-evaluated with them before ``advance``.
 
 What this class adds to pythonfmu 0.7.0:
 
@@ -309,8 +310,10 @@ class CosimSlave(Fmi2Slave):
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         def step():
-            if self._outputs_stale or self._parameters_changed:
+            if self._parameters_changed:
                 self._refresh()
+            # No re-evaluation with the inputs just set: a block that evaluates one sample
+            # per step (e.g. a passivity observer) commits the sample last evaluated.
             self.advance(current_time, step_size)
             self.time = current_time + step_size
             self.compute_outputs()
