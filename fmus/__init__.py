@@ -9,4 +9,8 @@ FMU_SCRIPTS = {
     "LineTrajectory": "line_trajectory_fmu.py",
     "ClosedChainPlant": "closed_chain_plant_fmu.py",
     "SingularityRobustID": "singularity_robust_id_fmu.py",
+    "FlexibleLinkPlant": "flexible_link_plant_fmu.py",
+    "TipPDController": "tip_pd_fmu.py",
+    "PassivityTwoPort": "passivity_two_port_fmu.py",
+    "SineTrajectory": "sine_trajectory_fmu.py",
 }

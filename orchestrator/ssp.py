@@ -127,6 +127,8 @@ def _write_annotation(sys_el, system: System) -> None:
         if component.step_multiple != 1:
             etree.SubElement(settings, f"{{{MCOSIM}}}StepMultiple", component=name,
                              value=str(component.step_multiple))
+    for target in system.step_targets:
+        etree.SubElement(settings, f"{{{MCOSIM}}}StepTarget").text = target
     for name, value in system.design.items():
         etree.SubElement(settings, f"{{{MCOSIM}}}DesignParameter", name=name, value=repr(value))
     for p in system.parameters.values():
@@ -229,6 +231,7 @@ def read_ssd(text: bytes, folder: Path) -> System:
     if run is not None:
         system.design = {d.get("name"): float(d.get("value"))
                          for d in run.findall("mc:DesignParameter", NS)}
+        system.step_targets = [t.text for t in run.findall("mc:StepTarget", NS)]
         for m_el in run.findall("mc:StepMultiple", NS):
             system.components[m_el.get("component")].step_multiple = int(m_el.get("value"))
         for p_el in run.findall("mc:Parameter", NS):
@@ -239,6 +242,9 @@ def read_ssd(text: bytes, folder: Path) -> System:
             for target in targets:  # the binding holds the fanned-out copy
                 component, variable = split_port(target)
                 system.components[component].parameters.pop(variable, None)
+        for target in system.step_targets:
+            component, variable = split_port(target)
+            system.components[component].parameters.pop(variable, None)
     return system
 
 

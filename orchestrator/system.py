@@ -97,6 +97,7 @@ class System:
         self.parameters: Dict[str, SystemParameter] = {}
         self.interfaces: Dict[str, FmuInterface] = {}
         self.design: Dict[str, float] = {}  # design parameters the scenario was built with
+        self.step_targets: List[str] = []  # component parameters that follow the step
 
     # ------------------------------------------------------------------ building
     def add(self, name: str, fmu: str, parameters: Optional[Dict[str, object]] = None,
@@ -133,6 +134,13 @@ class System:
         self.parameters[name] = SystemParameter(name, value, list(targets), unit, description)
         return self
 
+    def bind_step(self, target: str) -> "System":
+        """Make the component parameter ``target`` (e.g. a sample time) follow the step of
+        its component (the base step times its ``step_multiple``)."""
+        split_port(target)
+        self.step_targets.append(target)
+        return self
+
     def set(self, name: str, value) -> None:
         """Set a system parameter (``name``) or a component parameter (``comp.param``)."""
         if name in self.parameters:
@@ -150,6 +158,8 @@ class System:
                 raise ConfigurationError(
                     f"{name} is set by the system parameter {p.name!r} (targets: "
                     f"{', '.join(p.targets)}); set {p.name} instead")
+        if name in self.step_targets:
+            raise ConfigurationError(f"{name} follows the communication step; set --step")
         self.components[component].parameters[variable] = value
 
     # ------------------------------------------------------------------ checking
@@ -166,9 +176,8 @@ class System:
         for name, component in self.components.items():
             for parameter in component.parameters:
                 self.interfaces[name].port(parameter, "parameter", name)
-        for p in self.parameters.values():
-            for target in p.targets:
-                self._port(target, "parameter")
+        for target in [t for p in self.parameters.values() for t in p.targets] + self.step_targets:
+            self._port(target, "parameter")
         sources = {}
         for c in self.connections:
             out = self._port(c.source, "output")
@@ -201,4 +210,7 @@ class System:
             for target in p.targets:
                 component, variable = split_port(target)
                 values[component][variable] = p.value
+        for target in self.step_targets:
+            component, variable = split_port(target)
+            values[component][variable] = self.step * self.components[component].step_multiple
         return values

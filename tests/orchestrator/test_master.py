@@ -162,7 +162,7 @@ def test_unknown_names_list_the_valid_ones(package_fmus):
     system = surface_probe()
     system.add("extra", "NoSuchFmu")
     with pytest.raises(ConfigurationError, match="valid FMU types: ClosedChainPlant, "
-                                                 "CompliantSurface, LineTrajectory"):
+                                                 "CompliantSurface, FlexibleLinkPlant"):
         system.resolve()
     system = surface_probe().resolve()
     with pytest.raises(ConfigurationError, match="valid components: surface, trajectory"):
