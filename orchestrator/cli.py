@@ -173,6 +173,27 @@ def cmd_run(args) -> int:
     return _run(system, args.out or Path("runs") / args.scenario, scenario, args.quiet)
 
 
+def cmd_analyze(args) -> int:
+    from .analysis import analyze_flexlink
+    from .scenarios import get
+    if args.model != "flexlink":
+        raise ConfigurationError(f"analyze: unknown model {args.model!r}; valid: flexlink")
+    design = {p.name: p.default for p in get("flexlink-pc").design_parameters}
+    for name, value in _assignments(args):
+        if name not in design:
+            raise ConfigurationError(f"analyze flexlink: unknown parameter {name!r}; valid: "
+                                     f"{', '.join(sorted(design))}")
+        design[name] = value
+    out = Path(args.out or "runs/analysis-flexlink")
+    analysis = analyze_flexlink(design, out)
+    summary = {k: analysis[k] for k in ("natural_frequencies_hz", "clamped_frequencies_hz",
+                                        "rhp_zeros", "stable_Kd_ranges")}
+    summary["closed_loop_stable"] = analysis["closed_loop"]["stable"]
+    print(json.dumps(summary, indent=2))
+    print(f"wrote {out / 'analysis.json'}, bode.png and pole_zero.png")
+    return 0 if all(c["agrees"] for c in analysis["fmu_cross_check"]) else EXIT_FAILED_RUN
+
+
 def cmd_export_ssp(args) -> int:
     from .ssp import write_ssp
     _, system = _scenario_system(args.scenario, args)
@@ -233,6 +254,13 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", metavar="SCENARIO")
     _add_run_options(p)
     p.set_defaults(func=cmd_run)
+    p = sub.add_parser("analyze", help="linear analysis with python-control: frequencies, "
+                                       "zeros, passivity, closed-loop poles, FMU cross-check")
+    p.add_argument("model", metavar="MODEL", help="flexlink")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE",
+                   help="a flexlink design parameter (EI, rhoA, L, Me, Je, Ih, zeta, Kp, Kd)")
+    p.add_argument("--out", help="output folder (default: runs/analysis-flexlink)")
+    p.set_defaults(func=cmd_analyze)
     p = sub.add_parser("export-ssp", help="write a scenario with its FMUs as SSP 1.0")
     p.add_argument("scenario", metavar="SCENARIO")
     p.add_argument("file", metavar="FILE.ssp")
