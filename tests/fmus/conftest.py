@@ -176,3 +176,17 @@ def trajectory_fmu(fmu_paths) -> Path:
 def open_fmu():
     """The context manager :func:`fmu_instance` (tests use it through this fixture)."""
     return fmu_instance
+
+
+@pytest.fixture
+def refused():
+    """``refused(path, values, words)``: initialising the FMU at ``path`` with the parameter
+    ``values`` logs an error containing every one of ``words``, and the step discards."""
+    def check(path, values, words):
+        with fmu_instance(path) as instance:
+            instance.set(values)
+            instance.initialize()
+            message = " ".join(instance.errors())
+            assert all(word in message for word in words), message
+            instance.expect_discarded_step()
+    return check

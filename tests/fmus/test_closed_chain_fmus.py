@@ -91,18 +91,8 @@ def test_id_gives_the_component_forces_at_rest(open_fmu, id_fmu):
     ({"mechanism": "sixbar"}, ["mechanism", "'sixbar'", "2rpr"]),
     ({"substeps": 0}, ["substeps = 0", "[1, 10000]"]),
 ])
-def test_plant_refuses_bad_parameters_naming_them(open_fmu, plant_fmu, values, words):
-    assert_refused(open_fmu, plant_fmu, values, words)
-
-
-def assert_refused(open_fmu, path, values, words):
-    """Initialising with ``values`` logs an error containing ``words``; the step discards."""
-    with open_fmu(path) as instance:
-        instance.set(values)
-        instance.initialize()
-        message = " ".join(instance.errors())
-        assert all(word in message for word in words), message
-        instance.expect_discarded_step()
+def test_plant_refuses_bad_parameters_naming_them(refused, plant_fmu, values, words):
+    refused(plant_fmu, values, words)
 
 
 def test_plant_refuses_nan_forces(open_fmu, plant_fmu):
@@ -118,8 +108,8 @@ def test_plant_refuses_nan_forces(open_fmu, plant_fmu):
     ({"mode": "naive"}, ["mode", "'naive'", "robust, plain"]),
     ({"twoRPR.b": -0.4}, ["twoRPR.b = -0.4"]),
 ])
-def test_id_refuses_bad_parameters_naming_them(open_fmu, id_fmu, values, words):
-    assert_refused(open_fmu, id_fmu, values, words)
+def test_id_refuses_bad_parameters_naming_them(refused, id_fmu, values, words):
+    refused(id_fmu, values, words)
 
 
 def test_id_refuses_unreachable_poses_and_nan_inputs(open_fmu, id_fmu):

@@ -34,13 +34,8 @@ def test_plant_steps_with_the_exact_zoh_model(open_fmu, paths):
     ({"Ih": float("nan")}, ["Ih = nan"]),
     ({"modes": 7}, ["modes = 7", "[1, 6]"]),
 ])
-def test_plant_refuses_bad_parameters(open_fmu, paths, values, words):
-    with open_fmu(paths["FlexibleLinkPlant"]) as plant:
-        plant.set(values)
-        plant.initialize()
-        message = " ".join(plant.errors())
-        assert all(w in message for w in words), message
-        plant.expect_discarded_step()
+def test_plant_refuses_bad_parameters(refused, paths, values, words):
+    refused(paths["FlexibleLinkPlant"], values, words)
 
 
 def test_plant_stops_a_diverging_state_instead_of_overflowing(open_fmu, paths):
