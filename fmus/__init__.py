@@ -13,4 +13,6 @@ FMU_SCRIPTS = {
     "TipPDController": "tip_pd_fmu.py",
     "PassivityTwoPort": "passivity_two_port_fmu.py",
     "SineTrajectory": "sine_trajectory_fmu.py",
+    "AnthropomorphicArm": "anthropomorphic_arm_fmu.py",
+    "PassivityForceController": "passivity_force_controller_fmu.py",
 }

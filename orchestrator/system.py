@@ -152,7 +152,7 @@ class System:
         if component not in self.components:
             raise unknown_name("component", component, self.components)
         if self.interfaces:
-            self.interfaces[component].port(variable, "parameter", component)
+            self._settable(name, {c.destination for c in self.connections})
         for p in self.parameters.values():
             if name in p.targets:
                 raise ConfigurationError(
@@ -173,11 +173,12 @@ class System:
                 f"step = {self.step} s must be > 0 and stop = {self.stop} s must be >= 0")
         self.interfaces = {name: FmuInterface.read(resolve_fmu(c.fmu, fmu_dir))
                            for name, c in self.components.items()}
+        connected = {c.destination for c in self.connections}
         for name, component in self.components.items():
             for parameter in component.parameters:
-                self.interfaces[name].port(parameter, "parameter", name)
+                self._settable(f"{name}.{parameter}", connected)
         for target in [t for p in self.parameters.values() for t in p.targets] + self.step_targets:
-            self._port(target, "parameter")
+            self._settable(target, connected)
         sources = {}
         for c in self.connections:
             out = self._port(c.source, "output")
@@ -196,6 +197,17 @@ class System:
                     f"and {c.source})")
             sources[c.destination] = c.source
         return self
+
+    def _settable(self, reference: str, connected) -> None:
+        """A parameter, or an unconnected input (its start value is set before
+        initialisation, e.g. a constant set-point)."""
+        component, variable = split_port(reference)
+        if component not in self.interfaces:
+            raise unknown_name("component", component, self.components)
+        port = self.interfaces[component].ports.get(variable)
+        if port is not None and port.causality == "input" and reference not in connected:
+            return
+        self.interfaces[component].port(variable, "parameter", component)
 
     def _port(self, reference: str, causality: str):
         component, variable = split_port(reference)

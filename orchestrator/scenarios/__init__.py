@@ -71,4 +71,4 @@ def get(name: str) -> Scenario:
         raise unknown_name("scenario", name, SCENARIOS) from None
 
 
-from . import flexlink, ider, surface_probe  # noqa: E402,F401  (they register themselves)
+from . import flexlink, force_control, ider, surface_probe  # noqa: E402,F401  (they register)

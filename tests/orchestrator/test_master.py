@@ -161,8 +161,8 @@ def test_unknown_names_list_the_valid_ones(package_fmus):
         system.resolve()
     system = surface_probe()
     system.add("extra", "NoSuchFmu")
-    with pytest.raises(ConfigurationError, match="valid FMU types: ClosedChainPlant, "
-                                                 "CompliantSurface, FlexibleLinkPlant"):
+    with pytest.raises(ConfigurationError, match="valid FMU types: AnthropomorphicArm, "
+                                                 "ClosedChainPlant, CompliantSurface"):
         system.resolve()
     system = surface_probe().resolve()
     with pytest.raises(ConfigurationError, match="valid components: surface, trajectory"):

@@ -1,0 +1,71 @@
+"""FMU ``AnthropomorphicArm``: 3-DOF anthropomorphic arm with friction and a payload.
+
+Ports map onto :class:`components.arm.AnthropomorphicArm` (the data set is documented in
+:mod:`components.arm.parameters`): joint torques and the contact force the end effector
+exerts on the environment in (``B q_dd + C q_d + d + g = tau - J^T f_ext``), joints, end-
+effector position and velocity out. Viscous and static friction and the payload are
+parameters; the arm starts at rest with the end effector at ``x0`` (elbow up). Each
+communication step is integrated with ``substeps`` RK4 sub-steps (more when the
+regularised static friction needs them).
+"""
+import numpy as np
+
+from components.arm import AnthropomorphicArm as ArmModel
+from components.arm import ArmParameters, Payload
+from fmus.slave import CosimSlave
+
+
+class AnthropomorphicArm(CosimSlave):
+    """The first three joints of an anthropomorphic arm, in contact through f_ext."""
+
+    description = ("3-DOF anthropomorphic arm (zero shoulder offsets) with viscous and static "
+                   "joint friction and a payload: torques and contact force in, motion out")
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        defaults = ArmParameters()
+        self.vector_parameter("Dv", defaults.Dv, "N.m.s", "Viscous joint friction", minimum=0.0)
+        self.vector_parameter("Ds", defaults.Ds, "N.m", "Static (Coulomb) joint friction",
+                              minimum=0.0)
+        self.parameter("payload_mass", 12.0, "kg", "Payload mass (0: no payload)", minimum=0.0)
+        self.vector_parameter("payload_com", (0.0, 0.0, 0.0), "m",
+                              "Payload centre of mass in the end-effector frame")
+        self.vector_parameter("payload_inertia", (0.0475, 0.0475, 0.015), "kg.m2",
+                              "Payload central principal moments (z along the forearm)",
+                              minimum=0.0)
+        self.vector_parameter("x0", (1.0, 0.0, 0.0), "m", "Initial end-effector position "
+                              "(at rest, elbow up)")
+        self.integer_parameter("substeps", 4, "RK4 sub-steps per communication step", 1, 100000)
+        self.vector_input("tau", (0.0, 0.0, 0.0), "N.m", "Joint torques")
+        self.vector_input("f_ext", (0.0, 0.0, 0.0), "N",
+                          "Force the end effector exerts on the environment")
+        self.vector_output("q", 3, "rad", "Joint positions")
+        self.vector_output("q_dot", 3, "rad/s", "Joint velocities")
+        self.vector_output("x", 3, "m", "End-effector position")
+        self.vector_output("v", 3, "m/s", "End-effector velocity")
+        self.output("condition_number", "1", "Condition number of the Jacobian")
+        self.arm = None
+        self.q = self.q_dot = None
+
+    def build_component(self):
+        parameters = ArmParameters(Dv=tuple(self.vector("Dv", 3)), Ds=tuple(self.vector("Ds", 3)))
+        payload = Payload(self.v["payload_mass"], tuple(self.vector("payload_com", 3)),
+                          tuple(self.vector("payload_inertia", 3)))
+        self.arm = ArmModel(parameters, payload)
+        try:
+            self.q = self.arm.inverse_kinematics(self.vector("x0", 3))
+        except ValueError as error:
+            raise ValueError(f"parameter x0: {error}") from None
+        self.q_dot = np.zeros(3)
+
+    def advance(self, t, h):
+        self.q, self.q_dot = self.arm.step(self.q, self.q_dot, self.finite_input("tau", 3),
+                                           self.finite_input("f_ext", 3), h, self.v["substeps"])
+
+    def compute_outputs(self):
+        self.finite_input("tau", 3), self.finite_input("f_ext", 3)
+        self.set_vector("q", self.q)
+        self.set_vector("q_dot", self.q_dot)
+        self.set_vector("x", self.arm.forward_kinematics(self.q))
+        self.set_vector("v", self.arm.end_effector_velocity(self.q, self.q_dot))
+        self.v["condition_number"] = self.arm.condition_number(self.q)

@@ -1,0 +1,42 @@
+"""Siciliano & Villani's case studies co-simulated (issue 5's numbers)."""
+import pytest
+
+from orchestrator.master import Master
+from orchestrator.scenarios import get
+
+
+@pytest.fixture(scope="module")
+def cases(package_fmus):
+    out = {}
+    for name in ("force-case1a", "force-case1b", "force-case1c", "force-case2"):
+        scenario = get(name)
+        system = scenario.system()
+        out[name] = scenario.summarize(system, Master(system.resolve()).run())
+    return out
+
+
+@pytest.mark.parametrize("name", ["force-case1a", "force-case1b", "force-case1c"])
+def test_case1_reaches_the_desired_force(cases, name):
+    assert cases[name]["steady_normal_force"] == pytest.approx(50.0, rel=0.01)
+    assert cases[name]["final_x"] == pytest.approx(1.0 + 50.0 / 1e5, abs=1e-6)  # f / k
+
+
+def test_case1_uncompensated_payload_delays_the_force_and_costs_z_tracking(cases):
+    a, b, c = (cases[f"force-case1{x}"] for x in "abc")
+    assert b["force_settling_time"] > 5 * a["force_settling_time"]  # the delay of b and c
+    assert c["force_settling_time"] > 5 * a["force_settling_time"]
+    assert abs(b["final_z_error"]) > 10 * max(abs(a["final_z_error"]), 1e-6)
+    # about m g / (kD lambda1) = 1.5 mm (SPEC); friction compensated at the reference
+    assert abs(b["final_z_error"]) == pytest.approx(1.25e-3, rel=0.1)
+    assert abs(c["final_z_error"]) <= 0.2 * abs(b["final_z_error"])  # adaptation recovers it
+    assert c["estimate_error"] < 0.05  # the payload mass is learnt (12.3 kg of 12)
+
+
+def test_case2_free_motion_into_contact(cases):
+    case = cases["force-case2"]
+    assert case["contact_time"] == pytest.approx(0.66, abs=0.03)
+    assert case["normal_velocity_at_contact"] == pytest.approx(0.18, abs=0.03)
+    assert case["max_normal_force"] < 250.0  # bounded transient (180 N)
+    assert case["steady_normal_force"] < 1.0  # contact lost: exactly zero
+    assert case["final_z"] == pytest.approx(0.05, abs=1e-4)
+    assert case["final_x"] == pytest.approx(1.0, abs=1e-4)  # settles at the plane
