@@ -74,3 +74,19 @@ def test_not_an_ssp_and_entity_expansion_are_refused(tmp_path):
     with pytest.raises(ConfigurationError, match="not valid SSP 1.0"):
         with open_ssp(path):
             pass
+
+
+@pytest.mark.parametrize("name", sorted(__import__("orchestrator.scenarios",
+                                                   fromlist=["SCENARIOS"]).SCENARIOS))
+def test_every_scenario_survives_the_ssp_round_trip(package_fmus, tmp_path, name):
+    """Each registered scenario, exported and re-imported, runs bit-identically (a short
+    run of 20 base steps keeps the test fast)."""
+    system = get(name).system()
+    system.stop = 20 * system.step * max(c.step_multiple for c in system.components.values())
+    path = write_ssp(system.resolve(), tmp_path / f"{name}.ssp")
+    original = Master(system).run()
+    with open_ssp(path) as loaded:
+        assert loaded.design == system.design and loaded.step_targets == system.step_targets
+        again = Master(loaded.resolve()).run()
+    assert again.names == original.names
+    assert np.array_equal(again.data, original.data)
