@@ -77,6 +77,11 @@ class PassivityForceController(CosimSlave):
 
     def compute_outputs(self):
         values = [self.finite_input(name, 3) for name in INPUTS[:-1]]
+        try:  # the desired pose must be reachable (and not at a kinematic singularity)
+            self.controller.arm.inverse_kinematics(values[3], max_condition=self.v[
+                "max_condition_number"])
+        except ValueError as error:
+            raise InvalidValue(f"input x_d at t = {self.time:.6g} s: {error}") from None
         output, self.pending = self.controller.evaluate(*values, fd=self.finite_input("f_d"))
         for name in ("tau", "e", "Dx", "Df"):
             self.set_vector(name, getattr(output, name))

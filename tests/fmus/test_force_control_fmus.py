@@ -60,6 +60,12 @@ def test_controller_refuses_bad_inputs_and_gains(refused, open_fmu, paths):
         assert any("condition number" in m for m in controller.errors())
     with open_fmu(paths["PassivityForceController"]) as controller:
         controller.initialize()
+        controller.set_vector("x_d", [3.0, 0.0, 0.0])  # beyond the arm's reach
+        controller.expect_discarded_step(0.0, 2e-3)
+        assert any("input x_d at t = 0.002 s" in m and "out of reach" in m
+                   for m in controller.errors())
+    with open_fmu(paths["PassivityForceController"]) as controller:
+        controller.initialize()
         controller.set({"f[2]": float("nan")})
         controller.expect_discarded_step(0.0, 2e-3)
         assert any("f" in m and "finite" in m for m in controller.errors())
