@@ -4,11 +4,13 @@ from __future__ import annotations
 import dataclasses
 from typing import Dict, Mapping
 
+from .five_bar import FiveBar, FiveBarParameters
 from .mechanism import ClosedChainMechanism
 from .two_rpr import TwoRPR, TwoRPRParameters
 
 MECHANISMS = {
     "2rpr": (TwoRPR, TwoRPRParameters),
+    "fivebar": (FiveBar, FiveBarParameters),
 }
 
 
