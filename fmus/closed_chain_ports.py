@@ -16,7 +16,7 @@ JOINT_UNITS = {"theta1": "rad", "theta2": "rad", "theta3": "rad", "theta4": "rad
                "zeta1": "m", "zeta2": "m"}
 RATE_UNITS = {"rad": "rad/s", "m": "m/s", "N.m": "N.m/s", "N": "N/s"}
 ACTUATOR_UNITS = {"T1": "N.m", "T2": "N.m", "F1": "N", "F2": "N"}
-DATA_UNITS = {"kg": ("m1", "m2", "m3", "m4", "m5"),
+DATA_UNITS = {"kg": ("m1", "m2", "m3", "m4", "m5", "mP"),
               "kg.m2": ("I1", "I2", "I3", "I4", "I5"),
               "rad": ("alpha", "beta"),
               "m/s2": ("gravity",)}

@@ -23,6 +23,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
+from components.closed_chain.five_bar import FIVE_BAR_TASK
 from components.closed_chain.mechanisms import make_mechanism, parameter_defaults
 from components.closed_chain.trajectory_design import (cubic_crossing_time,
                                                        design_consistent_trajectory,
@@ -53,7 +54,15 @@ TWO_RPR = IderCase("2rpr", (0.800, 0.916, math.radians(320.0)), 200.0, 1.5, 1.0,
                    0.5, {"Ld": 0.662, "t_singular_cubic": 0.46, "aP_Td": 10.6,
                          "s_coeffs": [0, 0, 20.733, -87.818, 146.596, -103.669, 25.658],
                          "forces_at_Td": {"T1": 30.31, "F1": 26.3, "F2": 1.61}})
-CASES = {"2rpr": TWO_RPR}
+# The five-bar's data, start point and path are not in the seed: FIVE_BAR_TASK documents
+# ours (components/closed_chain/five_bar.py); the paper's printed values are listed for
+# comparison and are not reproducible without its data.
+FIVE_BAR = IderCase("fivebar", tuple(FIVE_BAR_TASK.start), math.degrees(FIVE_BAR_TASK.angle),
+                    FIVE_BAR_TASK.length, FIVE_BAR_TASK.duration, 0.55, 3.0, 1.0,
+                    {"Ld": 0.80, "t_singular_cubic": 0.48, "aP_Td": 18.2,
+                     "s_coeffs": [0, 0, 30.496, -154.909, 311.148, -265.753, 81.318],
+                     "forces_at_Td": {"T1": -138.07, "T2": -30.66},
+                     "note": "not reproducible: the seed lacks the five-bar's data"})
 STEP = 1e-4
 
 
@@ -220,3 +229,9 @@ register_case(TWO_RPR, "ider-2rpr-cubic", "plain", False,
               "run stops there and says so")
 register_case(TWO_RPR, "ider-2rpr-plain", "plain", True,
               "2-RPR, consistent trajectory, plain inverse dynamics (eq. 8 everywhere)")
+register_case(FIVE_BAR, "ider-fivebar", "robust", True,
+              "five-bar (documented data) through its drive singularity: consistent "
+              "trajectory, robust inverse dynamics, open loop")
+register_case(FIVE_BAR, "ider-fivebar-cubic", "plain", False,
+              "five-bar on the naive cubic: torques diverge at the singularity; the run stops "
+              "there and says so")

@@ -95,3 +95,29 @@ def test_first_order_hold_is_far_more_accurate_than_zero_order(package_fmus, ste
     foh, _ = figures("ider-2rpr", step=step, hold=1)
     assert zoh["max_task_error"] == pytest.approx(zero_order, rel=0.1)
     assert foh["max_task_error"] == pytest.approx(first_order, rel=0.1)
+
+
+@pytest.fixture(scope="module")
+def five_bar(package_fmus):
+    return figures("ider-fivebar")
+
+
+def test_five_bar_crosses_its_singularity_with_bounded_torques(five_bar):
+    """The seed lacks the five-bar's data (our documented set is in five_bar.py): the
+    paper's printed values cannot be reproduced, the phenomena can."""
+    summary, results = five_bar
+    assert summary["Ld"] == pytest.approx(0.80, abs=0.005)  # our path meets it at 0.80 m
+    assert summary["max_task_error"] < 1e-5
+    assert summary["max_closure_residual"] < 1e-9
+    assert summary["max_abs_force"] < 1e3  # bounded through the band
+    T1, T2 = summary["forces_at_Td"]
+    assert (T1, T2) == pytest.approx((303.03, 356.77), rel=1e-3)  # ours, pinned
+
+
+def test_five_bar_naive_cubic_diverges_and_the_run_reports_it(package_fmus, tmp_path):
+    scenario = get("ider-fivebar-cubic")
+    with pytest.raises(Exception) as caught:
+        execute(scenario.system(), tmp_path, scenario.summarize, progress=False)
+    assert caught.value.component == "id"
+    assert caught.value.time == pytest.approx(0.397, abs=0.005)  # the cubic reaches Ld
+    assert "violates the consistency condition" in str(caught.value)
