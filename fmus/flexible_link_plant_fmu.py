@@ -8,8 +8,6 @@ theta_dot``, in the units of the tip velocity), the tip position ``y = L theta +
 and velocity ``v_e``. A state that grows beyond ``max_tip`` (an unstable loop) stops the
 run with an error instead of overflowing.
 """
-import math
-
 import numpy as np
 
 from components.flexible_link import FlexibleLink, FlexibleLinkParameters

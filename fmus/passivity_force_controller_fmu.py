@@ -9,8 +9,6 @@ state after sample ``n-1`` and committed when the next step starts; ``dT`` must 
 controller's step. The payload model is ``payload_mode``: compensated (the payload below
 is known), uncompensated (ignored) or adaptive (estimated from zero with gain ``Gamma``).
 """
-import numpy as np
-
 from components.arm import AnthropomorphicArm as ArmModel
 from components.arm import PAYLOAD_PARAMETER_NAMES, Payload
 from components.force_control import PassivityForceController as Controller

@@ -323,6 +323,7 @@ class CosimSlave(Fmi2Slave):
             self.advance(current_time, step_size)
             self.time = current_time + step_size
             self.compute_outputs()
+            self._outputs_stale = False
         return self._guarded(f"fmi2DoStep at t = {current_time:.9g} s", step)
 
     # ------------------------------------------------------------------ model description

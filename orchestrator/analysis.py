@@ -14,7 +14,8 @@ From :class:`components.flexible_link.FlexibleLink` (the same model the FMU step
 * a cross-check of the FMU against the linear model: the FMU, driven through the
   orchestrator by torque steps and sines (``SineTrajectory`` through a ``TipPDController``
   with ``Kd = 0`` and unconnected measurements, i.e. ``tau = Kp x_d``), must give the tip
-  position of the model's exact zero-order-hold response.
+  position of the continuous model under the same held torques, integrated independently
+  of the FMU's matrix exponential (fine-step RK4).
 
 The rigid hub angle is unobservable from the velocity outputs; those transfer functions
 are taken on the 7 remaining states (python-control's ``minreal`` needs slycot).
@@ -27,8 +28,6 @@ from typing import Dict, List
 
 import control
 import numpy as np
-from scipy.linalg import expm
-
 from components.flexible_link import FlexibleLink, FlexibleLinkParameters
 from components.flexible_link.model import OUTPUT_NAMES
 
@@ -37,7 +36,7 @@ from .system import System
 
 PARAMETER_NAMES = ("EI", "rhoA", "L", "Me", "Je", "Ih", "zeta")
 FREQUENCIES = np.logspace(-2, 4, 4000)  # rad/s, for the real-part test
-CROSS_CHECK_TOLERANCE = 1e-9  # relative to the largest |y_tip| of a run
+CROSS_CHECK_TOLERANCE = 1e-10  # relative to the largest |y_tip| (RK4 reference: ~1e-12)
 
 
 def link_of(values: Dict[str, float]) -> FlexibleLink:
@@ -103,16 +102,30 @@ def stable_kd_ranges(link: FlexibleLink, Kp: float, kd_max: float = 20.0,
     return ranges
 
 
+def zoh_reference(A, B, c, tau, step, substeps=20) -> np.ndarray:
+    """``c x`` at every step of ``x_dot = A x + B tau_k`` (``tau_k`` held over step ``k``),
+    by classical RK4 with ``substeps`` sub-steps: independent of the FMU's matrix
+    exponential."""
+    dt = step / substeps
+    b = np.ravel(B)
+    state, out = np.zeros(A.shape[0]), np.empty(len(tau))
+    for k, torque in enumerate(tau):
+        out[k] = c @ state
+        u = b * torque
+        for _ in range(substeps):
+            k1 = A @ state + u
+            k2 = A @ (state + 0.5 * dt * k1) + u
+            k3 = A @ (state + 0.5 * dt * k2) + u
+            k4 = A @ (state + dt * k3) + u
+            state = state + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return out
+
+
 def cross_check(values: Dict[str, float], step: float = 1e-3, stop: float = 2.0) -> List[dict]:
     """Drive the FlexibleLinkPlant FMU by torque steps and sines through the orchestrator
-    and compare its tip position with the linear model's exact ZOH response."""
-    link = link_of(values)
-    A, B, C, _ = link.state_space()
-    n = A.shape[0]
-    augmented = np.zeros((n + 1, n + 1))
-    augmented[:n, :n], augmented[:n, n] = A * step, np.ravel(B) * step
-    transition = expm(augmented)
-    Ad, Bd = transition[:n, :n], transition[:n, n]
+    and compare its tip position with the linear model's response to the same held
+    torques, integrated independently (:func:`zoh_reference`)."""
+    A, B, C, _ = link_of(values).state_space()
     c_tip = C[OUTPUT_NAMES.index("y_tip")]
     cases = [("step 0.05 N m", 0.0, 0.05), ("sine 0.02 N m, 1 Hz", 2 * np.pi, 0.0),
              ("sine 0.02 N m, 5 Hz", 10 * np.pi, 0.0)]
@@ -127,11 +140,8 @@ def cross_check(values: Dict[str, float], step: float = 1e-3, stop: float = 2.0)
         system.connect("source.x_d", "torque.x_d")
         system.connect("torque.tau", "plant.tau")
         results = Master(system.resolve(), record=["torque.tau", "plant.y"]).run()
-        tau, y = results["torque.tau"], results["plant.y"]
-        state, model = np.zeros(n), np.empty_like(y)
-        for k in range(len(y)):
-            model[k] = c_tip @ state
-            state = Ad @ state + Bd * tau[k]
+        y = results["plant.y"]
+        model = zoh_reference(A, B, c_tip, results["torque.tau"], step)
         difference = float(np.max(np.abs(model - y)) / max(np.max(np.abs(y)), 1e-300))
         report.append({"case": label, "max_relative_difference": difference,
                        "tolerance": CROSS_CHECK_TOLERANCE,

@@ -10,7 +10,6 @@ component, the call and the time, with the FMU's messages.
 """
 from __future__ import annotations
 
-import ctypes
 import shutil
 import tempfile
 from typing import List, Optional, Sequence
@@ -19,8 +18,7 @@ import numpy as np
 from fmpy import extract
 from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
                        fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                       fmi2CallbackLoggerTYPE, fmi2Integer, fmi2Real, fmi2ValueReference,
-                       free)
+                       fmi2CallbackLoggerTYPE, fmi2Real, fmi2ValueReference, free)
 
 from .errors import SimulationError
 from .fmu_interface import FmuInterface
@@ -89,8 +87,9 @@ class FmuInstance:
             if status == FATAL:
                 self._fatal = True
             label = STATUS[status] if 0 <= status < len(STATUS) else str(status)
+            detail = f"status {label}" if status > 1 else "the FMU logged an error"
             raise SimulationError(self.name, call, self.time, self._messages_since(mark),
-                                  detail=f"status {label}")
+                                  detail=detail)
 
     def _call(self, call: str, function, *args) -> None:
         mark, errors = len(self.messages), self.errors_logged

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import sys
 from pathlib import Path
@@ -53,7 +52,7 @@ def _scenario_system(name: str, args=None):
     values = {n: v for n, v in _assignments(args)} if args is not None else {}
     system = scenario.system(**{n: v for n, v in values.items() if n in design})
     if args is not None:
-        system.resolve(getattr(args, "fmu_dir", None))
+        system.resolve()
         _apply_overrides(system, args, design)
     return scenario, system
 

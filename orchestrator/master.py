@@ -13,7 +13,10 @@ from an integer step count, never accumulated):
 * **Jacobi**: every component sets its inputs from the outputs at ``t_n``, then all step;
   compared with Gauss-Seidel every connection into a later component is one step older.
 * **Multi-rate**: a component with ``step_multiple = m`` steps only when ``n % m == 0``,
-  with step ``m h``; it samples its inputs then and holds its outputs in between.
+  with step ``m h``, sampling its inputs then. A state-output component's outputs for
+  ``t_{n+m}`` appear when the base steps reach ``t_{n+m}`` (held until then); a
+  feedthrough component's outputs, computed from the inputs it just sampled, are held
+  from ``t_{n+1}`` for ``m`` base steps (a sampled-data controller).
 
 Initialisation: parameters are set after instantiation, then in initialisation mode the
 outputs are propagated along the connections in step order until they no longer change,
@@ -82,11 +85,15 @@ class Master:
         self._sources = {n: np.array(sources[n], dtype=np.intp) for n in self.names}
         rank = {n: i for i, n in enumerate(self.order)}
         self.refresh = [n for n in self.order if any(
-            (n in self.state_output or rank[split_port(c.source)[0]] >= rank[n])
-            and split_port(c.destination)[1] in deps
+            rank[split_port(c.source)[0]] >= rank[n] and split_port(c.destination)[1] in deps
             for c in system.connections if split_port(c.destination)[0] == n
             for deps in interfaces[n].feedthrough.values())]
         self.multiples = {n: system.components[n].step_multiple for n in self.names}
+        for n, m in self.multiples.items():
+            if self.n_steps % m:
+                raise ConfigurationError(
+                    f"stop time {system.stop} s is not a multiple of the step of component "
+                    f"{n!r} ({m} x {system.step} s)")
 
     # ------------------------------------------------------------------ running
     def run(self, progress: Optional[Callable[[int], None]] = None) -> Results:
@@ -154,6 +161,10 @@ class Master:
                 self._exchange(n, instances, ins, outs, y)
             if np.array_equal(before, y, equal_nan=True):
                 return
+        changed = [self.output_names[i] for i in np.nonzero(before != y)[0][:5]]
+        raise SimulationError("master", "initialisation", 0.0, detail=(
+            f"the initial values did not settle after {len(self.names) + 1} propagation "
+            f"passes (still changing: {', '.join(changed)})"))
 
     @staticmethod
     def _publish(held, y) -> None:
@@ -164,14 +175,22 @@ class Master:
     def _loop(self, instances, ins, outs, y, recorder, progress) -> None:
         h = self.system.step
         jacobi = self.system.algorithm == "jacobi"
-        order = [(n, instances[n], ins[n], outs[n], self._sources[n], self._slices[n],
-                  self.multiples[n], jacobi or n in self.state_output) for n in self.order]
-        refresh = [entry for entry in order if entry[0] in self.refresh]
+        order = []
+        for n in self.order:
+            m = self.multiples[n]
+            on_old_values = jacobi or n in self.state_output
+            # A slow component stepped on old values publishes its outputs for t_{k+m}
+            # only when the base steps reach t_{k+m}; until then its outputs are held.
+            deferred = m > 1 and on_old_values
+            order.append((instances[n], ins[n], outs[n], self._sources[n], self._slices[n], m,
+                          on_old_values, deferred, n in self.refresh and not jacobi))
+        late = [entry for entry in order if entry[7]]
+        refresh = [entry for entry in order if entry[8] and not entry[7]]
+        held = []  # stepped on the values at t_n; published together
         report_every = max(1, self.n_steps // 200)
         for k in range(self.n_steps):
             t = k * h
-            held = []  # stepped on the values at t_n; published together
-            for n, instance, inp, out, src, where, m, on_old_values in order:
+            for instance, inp, out, src, where, m, on_old_values, deferred, _ in order:
                 if k % m:
                     continue
                 if held and not on_old_values:
@@ -179,17 +198,25 @@ class Master:
                 np.take(y, src, out=inp.values)
                 instance.set_reals(inp)
                 instance.do_step(t, m * h)
-                if on_old_values:
+                if deferred:
+                    instance.get_reals(out)  # kept in out.values until t_{k+m}
+                elif on_old_values:
                     held.append((instance, out, where))
                 else:
                     y[where] = instance.get_reals(out)
             self._publish(held, y)
-            if not jacobi:
-                for n, instance, inp, out, src, where, m, _ in refresh:
-                    if k % m == 0:
+            for instance, inp, out, src, where, m, _, _, refreshed in late:
+                if (k + 1) % m == 0:
+                    if refreshed:
                         np.take(y, src, out=inp.values)
                         instance.set_reals(inp)
-                        y[where] = instance.get_reals(out)
+                        instance.get_reals(out)
+                    y[where] = out.values
+            for instance, inp, out, src, where, m, _, _, _ in refresh:
+                if k % m == 0:
+                    np.take(y, src, out=inp.values)
+                    instance.set_reals(inp)
+                    y[where] = instance.get_reals(out)
             recorder.record(y)
             if progress is not None and (k + 1) % report_every == 0:
                 progress(k + 1)

@@ -111,16 +111,15 @@ def step_order(components: Sequence[str], connections: Sequence[Tuple[PortRef, P
     connected_outputs = {source for source, _ in connections}
     rank = {name: i for i, name in enumerate(components)}
     successors: Dict[str, set] = {name: set() for name in components}
-    weak = set()  # edges into feedthrough outputs that only get recorded
+    strong = set()  # pairs with a connection into a feedthrough output that couples further
     for (a, _), (b, inp) in connections:
         if a == b or a in states or b in states:
             continue
         targets = [out for out, inputs in feedthrough[b].items() if inp in inputs]
         if targets:
             successors[a].add(b)
-            if not any((b, out) in connected_outputs for out in targets):
-                weak.add((a, b))
-    strong = {(a, b) for a in successors for b in successors[a]} - weak
+            if any((b, out) in connected_outputs for out in targets):
+                strong.add((a, b))
     # Break component-level cycles that are no algebraic loop (see module docstring):
     # drop a weak edge of the cycle if there is one, else the edge into the component
     # declared first.

@@ -5,9 +5,11 @@ declares, per component, all connectors with their units, the component's parame
 values as an inline ``ssv:ParameterSet`` binding (system-level parameters already fanned
 out, so every SSP tool sees the values we run with), the connections, the default
 experiment, and the SSD ``Units``. What SSP 1.0 has no element for (the communication
-step, the master algorithm, per-component step multiples, the system-level parameters
-with their targets, the scenario name and the recorded variables) goes into one
-``ssc:Annotation`` of type :data:`ANNOTATION_TYPE`, which other tools ignore.
+step, the master algorithm, per-component step multiples, the parameters that follow the
+step, the system-level parameters with their targets, the scenario name and its design
+parameters) goes into one ``ssc:Annotation`` of type :data:`ANNOTATION_TYPE`, which
+other tools ignore. Bindings from external ``.ssv`` files and parameter mappings are
+refused on reading (not silently dropped).
 
 The SSD written is checked against the SSP 1.0 XML schema shipped with fmpy. Reading uses
 an XML parser without entity expansion or network access, and archives whose entries
@@ -130,10 +132,12 @@ def _write_annotation(sys_el, system: System) -> None:
     for target in system.step_targets:
         etree.SubElement(settings, f"{{{MCOSIM}}}StepTarget").text = target
     for name, value in system.design.items():
-        etree.SubElement(settings, f"{{{MCOSIM}}}DesignParameter", name=name, value=repr(value))
+        etree.SubElement(settings, f"{{{MCOSIM}}}DesignParameter", name=name,
+                         value=repr(float(value)))
     for p in system.parameters.values():
-        p_el = etree.SubElement(settings, f"{{{MCOSIM}}}Parameter", name=p.name,
-                                value=repr(p.value))
+        kind = "string" if isinstance(p.value, str) else "real"
+        p_el = etree.SubElement(settings, f"{{{MCOSIM}}}Parameter", name=p.name, type=kind,
+                                value=p.value if kind == "string" else repr(float(p.value)))
         if p.unit:
             p_el.set("unit", p.unit)
         if p.description:
@@ -214,6 +218,11 @@ def read_ssd(text: bytes, folder: Path) -> System:
         fmu = (folder / source).resolve()
         if folder.resolve() not in fmu.parents:
             raise ConfigurationError(f"component source {source!r} points outside the archive")
+        for binding in comp_el.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
+            if binding.get("source") or binding.find("ssd:ParameterMapping", NS) is not None:
+                raise ConfigurationError(
+                    f"component {comp_el.get('name')!r}: parameter bindings from external "
+                    f"files or with parameter mappings are not supported; inline the values")
         parameters = {}
         for p_el in comp_el.findall(
                 "ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/"
@@ -236,9 +245,10 @@ def read_ssd(text: bytes, folder: Path) -> System:
             system.components[m_el.get("component")].step_multiple = int(m_el.get("value"))
         for p_el in run.findall("mc:Parameter", NS):
             targets = [t.text for t in p_el.findall("mc:Target", NS)]
+            text = p_el.get("value")
+            value = text if p_el.get("type") == "string" else _number(text)
             system.parameters[p_el.get("name")] = SystemParameter(
-                p_el.get("name"), _literal(p_el.get("value")), targets, p_el.get("unit"),
-                p_el.get("description", ""))
+                p_el.get("name"), value, targets, p_el.get("unit"), p_el.get("description", ""))
             for target in targets:  # the binding holds the fanned-out copy
                 component, variable = split_port(target)
                 system.components[component].parameters.pop(variable, None)
@@ -248,12 +258,11 @@ def read_ssd(text: bytes, folder: Path) -> System:
     return system
 
 
-def _literal(text: str):
+def _number(text: str):
     try:
-        number = float(text)
+        return float(text)
     except ValueError:
-        return text
-    return int(number) if text.lstrip("-").isdigit() else number
+        raise ConfigurationError(f"SSP annotation: {text!r} is not a number") from None
 
 
 @contextlib.contextmanager

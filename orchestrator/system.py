@@ -38,14 +38,6 @@ class Connection:
     source: str  # "component.output"
     destination: str  # "component.input"
 
-    @property
-    def source_component(self) -> str:
-        return split_port(self.source)[0]
-
-    @property
-    def destination_component(self) -> str:
-        return split_port(self.destination)[0]
-
 
 @dataclass
 class SystemParameter:

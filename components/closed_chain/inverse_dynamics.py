@@ -47,7 +47,6 @@ time scale). The snap ``eta_dddd`` enters through ``c^T M eta_dddd``; pass it (e
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 

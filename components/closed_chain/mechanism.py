@@ -29,7 +29,7 @@ derivation where it helps); the inverse kinematics and the force matrix are comm
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Sequence, Tuple
+from typing import Tuple
 
 import numpy as np
 

@@ -46,9 +46,9 @@ class Scenario:
         for name in values:
             if name not in names:
                 raise unknown_name(f"design parameter of scenario {self.name!r}", name, names)
-        arguments = {p.name: float(values.get(p.name, p.default))
-                     for p in self.design_parameters}
         try:
+            arguments = {p.name: float(values.get(p.name, p.default))
+                         for p in self.design_parameters}
             system = self.build(**arguments)
         except ValueError as error:
             raise ConfigurationError(f"scenario {self.name}: {error}") from None

@@ -20,6 +20,9 @@ from typing import List
 
 import numpy as np
 
+from components.sine_trajectory import SineTrajectory
+from components.tip_pd import TipPD
+
 from . import DesignParameter, Scenario, register
 from ..recorder import Results
 from ..system import System
@@ -40,13 +43,14 @@ def build(pc: str, **values) -> System:
     name = f"flexlink-{'pc' if pc == 'on' else 'nopc'}"
     system = System(name, step=1e-3, stop=20.0, scenario=name,
                     description="Flexible link under noncollocated tip PD, PO/PC " + pc)
-    e0 = values["amplitude"] * np.sin(0.0) - 0.0  # x_d(0) - y(0): the link starts at rest
+    x_d0 = SineTrajectory(values["amplitude"], values["omega"]).position(0.0)
+    E0 = TipPD(values["Kp"], values["Kd"]).initial_energy(x_d0, 0.0)  # the tip starts at 0
     system.add("plant", "FlexibleLinkPlant",
                {**{n: values[n] for n, *_ in LINK}, "max_tip": values["max_tip"]})
     system.add("source", "SineTrajectory", {"amplitude": values["amplitude"],
                                             "omega": values["omega"]})
     system.add("pd", "TipPDController", {"Kp": values["Kp"], "Kd": values["Kd"]})
-    system.add("twoport", "PassivityTwoPort", {"E0": 0.5 * values["Kp"] * e0**2, "pc": pc})
+    system.add("twoport", "PassivityTwoPort", {"E0": E0, "pc": pc})
     system.bind_step("twoport.dT")
     for a, b in (("source.x_d", "pd.x_d"), ("source.v_d", "pd.v_d"), ("plant.y", "pd.y"),
                  ("plant.v_e", "pd.v_e"), ("pd.tau", "twoport.f_left_in"),

@@ -15,11 +15,10 @@ with the first-order hold the task error is about 9e-6 m at 0.1 ms (3.7e-4 m at 
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Sequence
 
 import numpy as np
 

@@ -1,7 +1,6 @@
 """FlexibleLinkPlant, TipPDController, PassivityTwoPort and SineTrajectory through fmpy."""
 import math
 
-import numpy as np
 import pytest
 
 from components.flexible_link import FlexibleLink

@@ -196,3 +196,25 @@ def test_recorder_keeps_only_a_selection_when_asked(package_fmus):
     assert results.names == selected and results.data.shape == (1201, 2)
     with pytest.raises(ConfigurationError, match="unknown output 'surface.nope'"):
         Master(system, record=["surface.nope"]).run()
+
+
+def test_slow_state_output_component_publishes_when_its_step_is_complete(package_fmus):
+    """A source stepped every 2 base steps shows x_d(t_{2j}) on rows 2j and 2j + 1: its
+    outputs for the end of a step appear when the base steps get there, never earlier."""
+    from components.line_trajectory import CubicProfile, LineTrajectory
+    system = System("slow-source", step=0.1, stop=1.0)
+    system.add("source", "LineTrajectory", {"length": 0.5}, step_multiple=2)
+    results = run(system)
+    exact = LineTrajectory([0.0], [1.0], CubicProfile(0.5, 1.0))
+    rows = np.arange(len(results.time))
+    held_time = 0.1 * (2 * (rows // 2))
+    expected = [exact.evaluate(t)[0][0] for t in held_time]
+    assert np.allclose(results["source.x_d[1]"], expected, rtol=0, atol=1e-15)
+
+
+def test_stop_time_must_be_a_multiple_of_every_component_step(package_fmus, probe_fmu):
+    system = System("uneven", step=0.1, stop=0.5)
+    system.add("probe", str(probe_fmu), step_multiple=2)
+    with pytest.raises(ConfigurationError, match="not a multiple of the step of component "
+                                                 "'probe' \\(2 x 0.1 s\\)"):
+        Master(system.resolve())

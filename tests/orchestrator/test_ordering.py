@@ -65,3 +65,16 @@ def test_component_cycle_without_port_cycle_is_broken_not_reported():
                    conn("a.y2", "c.q")]
     order = step_order(["a", "b", "c"], connections, feedthrough)
     assert sorted(order) == ["a", "b", "c"]
+
+
+def test_a_pair_with_one_strong_connection_is_strong(  # even if another one is weak
+):
+    # A -> B twice: y1 into B's connected feedthrough output (strong), y2 into B's
+    # recorded-only output (weak); B -> A weak. The cycle must be broken at B -> A.
+    feedthrough = {"A": {"y1": frozenset(), "y2": frozenset(), "w": frozenset({"v"})},
+                   "B": {"z": frozenset({"u1"}), "r": frozenset({"u2"})},
+                   "C": {"o": frozenset({"i"})}, "S": {"s": frozenset()}}
+    connections = [conn("A.y1", "B.u1"), conn("A.y2", "B.u2"), conn("B.r", "A.v"),
+                   conn("B.z", "C.i"), conn("S.s", "A.p")]
+    order = step_order(["C", "B", "A", "S"], connections, feedthrough)
+    assert order.index("A") < order.index("B") < order.index("C")

@@ -90,3 +90,13 @@ def test_every_scenario_survives_the_ssp_round_trip(package_fmus, tmp_path, name
         again = Master(loaded.resolve()).run()
     assert again.names == original.names
     assert np.array_equal(again.data, original.data)
+
+
+def test_string_and_numpy_system_parameter_values_keep_their_type(package_fmus, tmp_path):
+    system = get("surface-probe").system()
+    system.set("stiffness", np.float64(2.5e4))
+    system.parameter("mode", "robust", [])  # a string-valued system parameter
+    path = write_ssp(system.resolve(), tmp_path / "typed.ssp")
+    with open_ssp(path) as loaded:
+        assert loaded.parameters["stiffness"].value == 2.5e4
+        assert loaded.parameters["mode"].value == "robust"
