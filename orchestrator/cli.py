@@ -28,6 +28,14 @@ def _assignments(args) -> list:
     return [_parse_assignment(a) for a in getattr(args, "set", None) or []]
 
 
+def _apply_replacements(system, args) -> None:
+    for text in getattr(args, "replace", None) or []:
+        name, eq, fmu = text.partition("=")
+        if not eq or not name or not fmu:
+            raise ConfigurationError(f"--replace expects NAME=FMU_OR_TYPE, got {text!r}")
+        system.replace(name, fmu)
+
+
 def _apply_overrides(system, args, design=()) -> None:
     for name, value in _assignments(args):
         if name in design:
@@ -52,6 +60,7 @@ def _scenario_system(name: str, args=None):
     values = {n: v for n, v in _assignments(args)} if args is not None else {}
     system = scenario.system(**{n: v for n, v in values.items() if n in design})
     if args is not None:
+        _apply_replacements(system, args)
         system.resolve()
         _apply_overrides(system, args, design)
     return scenario, system
@@ -205,6 +214,7 @@ def cmd_run_ssp(args) -> int:
     from .scenarios import SCENARIOS
     from .ssp import open_ssp
     with open_ssp(args.file) as system:
+        _apply_replacements(system, args)
         system.resolve()
         _apply_overrides(system, args)
         scenario = SCENARIOS.get(system.scenario) if system.scenario else None
@@ -220,6 +230,9 @@ def _add_run_options(parser, with_out=True) -> None:
     parser.add_argument("--stop", type=float, help="stop time [s] (a multiple of the step)")
     parser.add_argument("--algorithm", choices=["gauss-seidel", "jacobi"],
                         help="master algorithm (default: the system's, gauss-seidel)")
+    parser.add_argument("--replace", action="append", metavar="NAME=FMU_OR_TYPE",
+                        help="swap the FMU of component NAME (a .fmu path or one of our FMU "
+                             "types); refused with the list of port mismatches")
     if with_out:
         parser.add_argument("--out", help="output folder (default: runs/NAME)")
         parser.add_argument("--quiet", action="store_true", help="no progress bar or report")

@@ -126,6 +126,49 @@ class System:
         self.parameters[name] = SystemParameter(name, value, list(targets), unit, description)
         return self
 
+    def replace(self, name: str, fmu: str, fmu_dir: Optional[Path] = None) -> "System":
+        """Swap the FMU of component ``name`` for ``fmu`` (a path or one of our types).
+
+        The new FMU must have every port the system uses on the component (connected
+        inputs and outputs with the same causality, type and unit, and the parameters set
+        on it); otherwise the swap is refused with the list of every mismatch.
+        """
+        if name not in self.components:
+            raise unknown_name("component", name, self.components)
+        old = self.interfaces.get(name) or FmuInterface.read(
+            resolve_fmu(self.components[name].fmu, fmu_dir))
+        new = FmuInterface.read(resolve_fmu(str(fmu), fmu_dir))
+        used = [(split_port(c.source)[1], "output") for c in self.connections
+                if split_port(c.source)[0] == name]
+        used += [(split_port(c.destination)[1], "input") for c in self.connections
+                 if split_port(c.destination)[0] == name]
+        targets = [t for p in self.parameters.values() for t in p.targets] + self.step_targets
+        used += [(p, "parameter") for p in self.components[name].parameters]
+        used += [(split_port(t)[1], "parameter") for t in targets if split_port(t)[0] == name]
+        mismatches = []
+        for variable, causality in dict.fromkeys(used):
+            before, after = old.ports.get(variable), new.ports.get(variable)
+            settable = causality == "parameter" and after is not None and \
+                after.causality == "input"
+            if after is None:
+                mismatches.append(f"{variable}: missing ({causality} used by the system)")
+            elif after.causality != causality and not settable:
+                mismatches.append(f"{variable}: is {after.causality}, the system uses a "
+                                  f"{causality}")
+            elif before is not None and after.type != before.type:
+                mismatches.append(f"{variable}: type {after.type}, was {before.type}")
+            elif before is not None and (after.unit or "") != (before.unit or ""):
+                mismatches.append(f"{variable}: unit {after.unit or '(none)'}, was "
+                                  f"{before.unit or '(none)'}")
+        if mismatches:
+            raise ConfigurationError(
+                f"cannot replace component {name!r} ({old.model_identifier}) by "
+                f"{new.model_identifier}:\n  - " + "\n  - ".join(mismatches))
+        self.components[name].fmu = str(fmu)
+        if self.interfaces:
+            self.interfaces[name] = new
+        return self
+
     def bind_step(self, target: str) -> "System":
         """Make the component parameter ``target`` (e.g. a sample time) follow the step of
         its component (the base step times its ``step_multiple``)."""
