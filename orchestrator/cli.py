@@ -202,6 +202,27 @@ def cmd_analyze(args) -> int:
     return 0 if all(c["agrees"] for c in analysis["fmu_cross_check"]) else EXIT_FAILED_RUN
 
 
+def cmd_crosscheck(args) -> int:
+    from .crosscheck import crosscheck, markdown_table
+    from .scenarios import SCENARIOS
+    names = args.scenarios or list(SCENARIOS)
+    for name in names:
+        if name not in SCENARIOS:
+            from .errors import unknown_name
+            raise unknown_name("scenario", name, SCENARIOS)
+    out = Path(args.out or "runs/crosscheck")
+    rows = crosscheck(names, out, stop=args.stop)
+    print(markdown_table(rows))
+    print(f"wrote {out / 'crosscheck.csv'}")
+    return 0
+
+
+def cmd_external_env(args) -> int:
+    from .external_env import shell_lines
+    print(shell_lines())
+    return 0
+
+
 def cmd_export_ssp(args) -> int:
     from .ssp import write_ssp
     _, system = _scenario_system(args.scenario, args)
@@ -273,6 +294,15 @@ def parser() -> argparse.ArgumentParser:
                    help="a flexlink design parameter (EI, rhoA, L, Me, Je, Ih, zeta, Kp, Kd)")
     p.add_argument("--out", help="output folder (default: runs/analysis-flexlink)")
     p.set_defaults(func=cmd_analyze)
+    p = sub.add_parser("crosscheck", help="run scenarios' SSP in fmpy and ecos (Python API "
+                                          "and command line) and compare with our master")
+    p.add_argument("scenarios", nargs="*", metavar="SCENARIO", help="default: all")
+    p.add_argument("--stop", type=float, help="shorten every run to this stop time [s]")
+    p.add_argument("--out", help="output folder for crosscheck.csv (default: runs/crosscheck)")
+    p.set_defaults(func=cmd_crosscheck)
+    p = sub.add_parser("external-env", help="print the environment a non-Python FMI host "
+                                            "needs for our FMUs (LD_PRELOAD, PYTHONPATH, ...)")
+    p.set_defaults(func=cmd_external_env)
     p = sub.add_parser("export-ssp", help="write a scenario with its FMUs as SSP 1.0")
     p.add_argument("scenario", metavar="SCENARIO")
     p.add_argument("file", metavar="FILE.ssp")
