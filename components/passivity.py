@@ -253,8 +253,32 @@ class _Bookkeeper:
         return case, gain_left, gain_right, d_left, d_right, energy
 
 
+class _TwoPCFlags:
+    """Derived flags of a sample with a left and a right PC (shared by the results)."""
+
+    @property
+    def active_left(self):
+        """True if the left PC dissipated energy in this sample."""
+        return self.step_dissipated_left > 0.0
+
+    @property
+    def active_right(self):
+        """True if the right PC dissipated energy in this sample."""
+        return self.step_dissipated_right > 0.0
+
+    @property
+    def carried(self):
+        """Deficit carried over to the next sample, ``max(0, -energy_after_pc)``."""
+        return max(0.0, -self.energy_after_pc)
+
+    @property
+    def case_number(self):
+        """:attr:`case` as a number: 1, 2, 3, 4.1, 4.2, or 0 for "carry"."""
+        return CASE_NUMBERS[self.case]
+
+
 @dataclass(frozen=True)
-class TwoPortResult:
+class TwoPortResult(_TwoPCFlags):
     """One sample of :class:`TwoPortPassivity` (energies as in the module docstring).
 
     Attributes
@@ -304,26 +328,6 @@ class TwoPortResult:
     power_left: float
     power_right: float
     case: str
-
-    @property
-    def active_left(self):
-        """True if the left PC dissipated energy in this sample."""
-        return self.step_dissipated_left > 0.0
-
-    @property
-    def active_right(self):
-        """True if the right PC dissipated energy in this sample."""
-        return self.step_dissipated_right > 0.0
-
-    @property
-    def carried(self):
-        """Deficit carried over to the next sample, ``max(0, -energy_after_pc)``."""
-        return max(0.0, -self.energy_after_pc)
-
-    @property
-    def case_number(self):
-        """:attr:`case` as a number: 1, 2, 3, 4.1, 4.2, or 0 for "carry"."""
-        return CASE_NUMBERS[self.case]
 
 
 class TwoPortPassivity:
@@ -465,7 +469,7 @@ class TwoPortPassivity:
 
 
 @dataclass(frozen=True)
-class SeriesPCResult:
+class SeriesPCResult(_TwoPCFlags):
     """One sample of :class:`SeriesPassivityController` (paper's symbols, fig. 5).
 
     ``f1 = f2 + alpha1 v2`` (effort out of the left port), ``f4 = f3 + alpha2 v3``
@@ -485,22 +489,6 @@ class SeriesPCResult:
     step_dissipated_left: float
     step_dissipated_right: float
     case: str
-
-    @property
-    def active_left(self):
-        return self.step_dissipated_left > 0.0
-
-    @property
-    def active_right(self):
-        return self.step_dissipated_right > 0.0
-
-    @property
-    def carried(self):
-        return max(0.0, -self.energy_after_pc)
-
-    @property
-    def case_number(self):
-        return CASE_NUMBERS[self.case]
 
 
 class SeriesPassivityController:
