@@ -47,5 +47,5 @@ class CompliantSurface(CosimSlave):
         self.set_vector("f", force)
         self.v["penetration"] = penetration
         self.v["in_contact"] = 1.0 if penetration > 0.0 else 0.0
-        self.v["power"] = float(force @ v)
+        self.v["power"] = self.model.contact_power(x, v)
         self.v["stored_energy"] = self.model.stored_energy(x)

@@ -86,8 +86,5 @@ class PassivityForceController(CosimSlave):
         self.set_vector("theta_hat", output.theta_hat)
 
     def advance(self, t, h):
-        dT = self.v["dT"]
-        if abs(h - dT) > 1e-9 * dT:
-            raise InvalidValue(f"communication step h = {h:g} s differs from the controller "
-                               f"sample time dT = {dT:g} s; set dT to the step")
+        self.check_sample_time(h, what="controller sample time")
         self.controller.commit(self.pending)  # the sample at t is final

@@ -13,7 +13,7 @@ the observer runs (the efforts pass unchanged).
 import copy
 
 from components.passivity import CASE_NUMBERS, TwoPortPassivity
-from fmus.slave import CosimSlave, InvalidValue
+from fmus.slave import CosimSlave
 
 INPUTS = ("v_left", "v_right", "f_left_in", "f_right_in")
 CAUSALITIES = ("impedance", "admittance")
@@ -80,8 +80,5 @@ class PassivityTwoPort(CosimSlave):
         self.v["case"] = CASE_NUMBERS[result.case] if on else 1.0
 
     def advance(self, t, h):
-        dT = self.v["dT"]
-        if abs(h - dT) > 1e-9 * dT:
-            raise InvalidValue(f"communication step h = {h:g} s differs from the PO/PC sample "
-                               f"time dT = {dT:g} s; set dT to the communication step")
+        self.check_sample_time(h, what="PO/PC sample time")
         self.before = self.after  # the sample at t is final

@@ -241,6 +241,13 @@ class CosimSlave(Fmi2Slave):
         for element, value in zip(vector_names(name, len(values)), values):
             self.v[element] = float(value)
 
+    def check_sample_time(self, h: float, name: str = "dT", what: str = "sample time"):
+        """Refuse a communication step ``h`` that differs from the parameter ``name``."""
+        dT = self.v[name]
+        if abs(h - dT) > 1e-9 * dT:
+            raise InvalidValue(f"communication step h = {h:g} s differs from the {what} "
+                               f"{name} = {dT:g} s; set {name} to the communication step")
+
     def finite_input(self, name: str, size: Optional[int] = None):
         """An input (or input vector) value, refusing NaN and Inf with a named error."""
         value = self.v[name] if size is None else self.vector(name, size)
