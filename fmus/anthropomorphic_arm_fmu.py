@@ -21,8 +21,7 @@ class AnthropomorphicArm(CosimSlave):
     description = ("3-DOF anthropomorphic arm (zero shoulder offsets) with viscous and static "
                    "joint friction and a payload: torques and contact force in, motion out")
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+    def declare_ports(self):
         defaults = ArmParameters()
         self.vector_parameter("Dv", defaults.Dv, "N.m.s", "Viscous joint friction", minimum=0.0)
         self.vector_parameter("Ds", defaults.Ds, "N.m", "Static (Coulomb) joint friction",

@@ -12,7 +12,8 @@ import numpy as np
 from components.closed_chain.forward_dynamics import ConstrainedDynamics
 from fmus.closed_chain_ports import (ACTUATOR_UNITS, JOINT_UNITS, RATE_UNITS, build_mechanism,
                                      declare_actuator_ports, declare_mechanism_parameters)
-from fmus.slave import CosimSlave, InvalidValue
+from fmus.block import InvalidValue
+from fmus.slave import CosimSlave
 
 
 class ClosedChainPlant(CosimSlave):
@@ -21,8 +22,7 @@ class ClosedChainPlant(CosimSlave):
     description = ("Constrained forward dynamics of a closed-chain mechanism (Ider's 2-RPR or "
                    "five-bar): actuator forces in, joints, task pose and loop closure out")
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+    def declare_ports(self):
         declare_mechanism_parameters(self)
         self.parameter("x0[1]", 0.8, "m", "Initial task pose: x of the operational point P")
         self.parameter("x0[2]", 0.916, "m", "Initial task pose: y of the operational point P")

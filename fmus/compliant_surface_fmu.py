@@ -14,8 +14,7 @@ class CompliantSurface(CosimSlave):
     description = ("Unilateral compliant plane: contact force f = k n n^T (x - x_o) (+ normal "
                    "damping) while the point penetrates, exactly zero otherwise")
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+    def declare_ports(self):
         self.parameter("k", 1.0e5, "N/m", "Surface stiffness k", minimum=0.0)
         self.vector_parameter("n", [1.0, 0.0, 0.0], "1",
                               "Outward surface normal n (normalised; must not be zero)")

@@ -11,7 +11,8 @@ run with an error instead of overflowing.
 import numpy as np
 
 from components.flexible_link import FlexibleLink, FlexibleLinkParameters
-from fmus.slave import CosimSlave, InvalidValue
+from fmus.block import InvalidValue
+from fmus.slave import CosimSlave
 
 OUTPUTS = (("theta", "rad", "Hub angle"), ("theta_dot", "rad/s", "Hub angular velocity"),
            ("v_a", "m/s", "Hub arc velocity L theta_dot"),
@@ -24,8 +25,7 @@ class FlexibleLinkPlant(CosimSlave):
     description = ("Single flexible link (Euler-Bernoulli, assumed modes, hub inertia, tip "
                    "mass and inertia): hub torque in, hub and tip motion out")
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+    def declare_ports(self):
         self.parameter("EI", 11.85, "N.m2", "Flexural rigidity EI", minimum=0.0)
         self.parameter("rhoA", 0.2457, "kg/m", "Mass per unit length rho A", minimum=0.0)
         self.parameter("L", 1.1938, "m", "Link length L", minimum=0.0)

@@ -22,8 +22,7 @@ class LineTrajectory(CosimSlave):
     description = ("Straight-line trajectory x_d = x_start + s(t) u (cubic, trapezoidal or "
                    "polynomial s(t)) with virtual feedback force input and delivered energy")
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+    def declare_ports(self):
         self.vector_parameter("x_start", [0.0] * COORDINATES, "m", "Start point x_start")
         self.vector_parameter("direction", [1.0, 0.0, 0.0], "1",
                               "Line direction u (normalised; must not be zero)")

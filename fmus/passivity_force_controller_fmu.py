@@ -12,7 +12,8 @@ is known), uncompensated (ignored) or adaptive (estimated from zero with gain ``
 from components.arm import AnthropomorphicArm as ArmModel
 from components.arm import PAYLOAD_PARAMETER_NAMES, Payload
 from components.force_control import PassivityForceController as Controller
-from fmus.slave import CosimSlave, InvalidValue
+from fmus.block import InvalidValue
+from fmus.slave import CosimSlave
 
 THETA_UNITS = ("kg", "kg.m", "kg.m", "kg.m", "kg.m2", "kg.m2", "kg.m2", "kg.m2", "kg.m2",
                "kg.m2")
@@ -26,8 +27,7 @@ class PassivityForceController(CosimSlave):
     description = ("Passivity-based force regulation and motion control (Siciliano & Villani "
                    "1996): integral force action along the plane normal, adaptive payload")
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+    def declare_ports(self):
         self.parameter("lambda1", 200.0, "1/s", "Position gain lambda1", minimum=1e-12)
         self.parameter("lambda2", 0.2, "1/kg", "Integral force gain lambda2", minimum=0.0)
         self.parameter("kD", 400.0, "kg/s", "Damping gain k_D (K_D = k_D I)", minimum=1e-12)

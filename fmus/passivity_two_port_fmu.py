@@ -25,8 +25,7 @@ class PassivityTwoPort(CosimSlave):
     description = ("Time-domain passivity observer and controllers of a two-port (Ryu, Kwon "
                    "& Hannaford): dissipates exactly the energy the two-port generates")
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+    def declare_ports(self):
         self.parameter("dT", 1e-3, "s", "Sample time of the PO/PC (must equal the "
                        "communication step)", minimum=1e-9)
         self.parameter("E0", 0.0, "N.m2", "Initial energy E(0) of the two-port", minimum=0.0)

@@ -16,8 +16,7 @@ class SineTrajectory(CosimSlave):
     description = ("Sine trajectory source x_d = offset + A sin(omega t + phase) with virtual "
                    "feedback input and delivered virtual energy")
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+    def declare_ports(self):
         self.parameter("amplitude", 0.1, "m", "Amplitude A")
         self.parameter("omega", 1.0, "rad/s", "Angular frequency omega", minimum=0.0)
         self.parameter("phase", 0.0, "rad", "Phase")

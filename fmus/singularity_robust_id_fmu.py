@@ -17,7 +17,8 @@ import numpy as np
 from components.closed_chain.inverse_dynamics import inverse_dynamics
 from fmus.closed_chain_ports import (ACTUATOR_UNITS, build_mechanism, declare_actuator_ports,
                                      declare_mechanism_parameters)
-from fmus.slave import CosimSlave, InvalidValue
+from fmus.block import InvalidValue
+from fmus.slave import CosimSlave
 
 DESIRED = (("x_d", "m"), ("v_d", "m/s"), ("a_d", "m/s2"), ("j_d", "m/s3"))
 
@@ -28,8 +29,7 @@ class SingularityRobustID(CosimSlave):
     description = ("Singularity-robust inverse dynamics (Ider): actuator forces along a task "
                    "motion through a drive singularity, jerk-level modified equation in a band")
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+    def declare_ports(self):
         declare_mechanism_parameters(self)
         self.parameter("phi", 320 * np.pi / 180, "rad",
                        "Constant platform orientation of the task (2-RPR)", -2 * np.pi, 2 * np.pi)

@@ -14,8 +14,7 @@ class TipPDController(CosimSlave):
 
     description = "Tip PD controller tau = Kp (x_d - y) + Kd (v_d - v_e)"
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+    def declare_ports(self):
         self.parameter("Kp", 30.0, "N", "Proportional gain (N m per m of tip error)",
                        minimum=0.0)
         self.parameter("Kd", 8.0, "N.s", "Derivative gain (N m per m/s)", minimum=0.0)

@@ -1,24 +1,27 @@
-"""One FMI 2.0 co-simulation instance through fmpy, with batched value transfers.
+"""One FMI 2.0 or 3.0 co-simulation instance through fmpy, with batched value transfers.
 
-:class:`FmuInstance` wraps fmpy's ``FMU2Slave``: it extracts the FMU into its own
-temporary folder, captures the FMU's log per instance, resolves value references once
-and moves all the inputs (and all the outputs) of one FMU in one ``fmi2SetReal`` (one
-``fmi2GetReal``) call through preallocated ctypes arrays that numpy views. Every call is
-checked: a status worse than ``fmi2Warning``, or a message the FMU logged with status
-``fmi2Error`` or worse, raises :class:`~orchestrator.errors.SimulationError` naming the
-component, the call and the time, with the FMU's messages.
+:func:`open_instance` wraps fmpy's ``FMU2Slave`` or ``FMU3Slave`` (chosen by the FMU's
+``fmiVersion``) in an :class:`FmuInstance`: it extracts the FMU into its own temporary
+folder, captures the FMU's log per instance, resolves value references once and moves
+all the inputs (and all the outputs) of one FMU in one set (one get) call per step
+through preallocated ctypes arrays that numpy views. Every call is checked: a status
+worse than Warning, or a message the FMU logged with status Error or worse, raises
+:class:`~orchestrator.errors.SimulationError` naming the component, the call and the time,
+with the FMU's messages.
 """
 from __future__ import annotations
 
 import shutil
 import tempfile
+from ctypes import byref, c_bool, c_double, c_uint
 from typing import List, Optional, Sequence
 
 import numpy as np
 from fmpy import extract
 from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
                        fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                       fmi2CallbackLoggerTYPE, fmi2Real, fmi2ValueReference, free)
+                       fmi2CallbackLoggerTYPE, free)
+from fmpy.fmi3 import FMU3Slave
 
 from .errors import SimulationError
 from .fmu_interface import FmuInterface
@@ -34,13 +37,20 @@ class Transfer:
     def __init__(self, value_references: Sequence[int]):
         n = len(value_references)
         self.size = n
-        self.vr = (fmi2ValueReference * n)(*value_references)
-        self.buffer = (fmi2Real * n)()
+        self.vr = (c_uint * n)(*value_references)
+        self.buffer = (c_double * n)()
         self.values = np.ctypeslib.as_array(self.buffer) if n else np.zeros(0)
 
 
 class FmuInstance:
-    """A live FMU instance named ``name`` (see the module docstring)."""
+    """A live FMU instance named ``name`` (see the module docstring).
+
+    The subclasses :class:`Fmi2Instance` and :class:`Fmi3Instance` make the calls of
+    their FMI version; this class holds the logging, status checks and life cycle.
+    """
+
+    FMI = "fmi"
+    SLAVE = None
 
     def __init__(self, name: str, interface: FmuInterface):
         self.name = name
@@ -54,23 +64,19 @@ class FmuInstance:
         self._fatal = False
         try:
             extract(str(interface.path), self._unzip)
-            self._fmu = FMU2Slave(guid=interface.guid, unzipDirectory=self._unzip,
-                                  modelIdentifier=interface.model_identifier,
-                                  instanceName=name)
+            self._fmu = self.SLAVE(guid=interface.guid, unzipDirectory=self._unzip,
+                                   modelIdentifier=interface.model_identifier,
+                                   instanceName=name)
         except Exception as error:
             self._remove_unzip()
             raise SimulationError(name, "loading the FMU", None, detail=str(error)) from None
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         functions = self._fmu._functions
-        self._set_real = functions["fmi2SetReal"]
-        self._get_real = functions["fmi2GetReal"]
-        self._do_step = functions["fmi2DoStep"]
+        self._set_real = functions[self.SET_REAL]
+        self._get_real = functions[self.GET_REAL]
+        self._do_step = functions[f"{self.FMI}DoStep"]
 
     # ------------------------------------------------------------------ logging
-    def _log(self, environment, instance, status, category, message):
+    def _log_message(self, status, category, message):
         text = message.decode("utf-8", "replace") if message else ""
         self.messages.append((status, (category or b"").decode(), text))
         if status >= ERROR:
@@ -97,42 +103,33 @@ class FmuInstance:
             status = function(*args)
         except Exception as error:  # fmpy raises FMICallException on bad status
             status = getattr(error, "status", ERROR)
-        self._check(call, status if status is not None else 0, mark, errors)
+        self._check(call, status if isinstance(status, int) else 0, mark, errors)
 
     # ------------------------------------------------------------------ life cycle
     def instantiate(self, start_time: float, stop_time: Optional[float]) -> None:
         self.time = start_time
+        self._stop_time = stop_time
         try:
-            self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+            self._instantiate()
         except Exception as error:
-            raise SimulationError(self.name, "fmi2Instantiate", None,
+            raise SimulationError(self.name, f"{self.FMI}Instantiate", None,
                                   self._messages_since(0), detail=str(error)) from None
         self._instantiated = True
-        self._call("fmi2SetupExperiment", self._fmu.setupExperiment, None, start_time, stop_time)
-
-    def enter_initialization_mode(self) -> None:
-        self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode)
 
     def exit_initialization_mode(self) -> None:
-        self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode)
+        self._call(f"{self.FMI}ExitInitializationMode", self._fmu.exitInitializationMode)
 
     def set_parameters(self, values: dict) -> None:
         """Set parameters by name (reals, integers, booleans and strings)."""
         for name, value in values.items():
             port = self.interface.ports[name]
-            vr = [port.value_reference]
-            if port.type == "Real":
-                self._call(f"fmi2SetReal({name})", self._fmu.setReal, vr, [float(value)])
-            elif port.type in ("Integer", "Enumeration"):
-                if float(value) != int(float(value)):
-                    raise SimulationError(self.name, f"fmi2SetInteger({name})", self.time,
-                                          detail=f"{name} = {value} is not an integer")
-                self._call(f"fmi2SetInteger({name})", self._fmu.setInteger, vr,
-                           [int(float(value))])
-            elif port.type == "Boolean":
-                self._call(f"fmi2SetBoolean({name})", self._fmu.setBoolean, vr, [bool(value)])
-            else:
-                self._call(f"fmi2SetString({name})", self._fmu.setString, vr, [str(value)])
+            if port.type in ("Integer", "Enumeration") and float(value) != int(float(value)):
+                raise SimulationError(self.name, f"{self.FMI}Set{port.fmi_type}({name})",
+                                      self.time, detail=f"{name} = {value} is not an integer")
+            converted = {"Real": float, "Boolean": bool, "String": str}.get(
+                port.type, lambda v: int(float(v)))(value)
+            setter, call = self._setter(port)
+            self._call(f"{call}({name})", setter, [port.value_reference], [converted])
 
     def transfer(self, names: Sequence[str]) -> Transfer:
         return Transfer([self.interface.ports[n].value_reference for n in names])
@@ -140,34 +137,29 @@ class FmuInstance:
     def set_reals(self, transfer: Transfer) -> None:
         if transfer.size:
             mark, errors = len(self.messages), self.errors_logged
-            self._check("fmi2SetReal", self._set_real(self._fmu.component, transfer.vr,
-                                                      transfer.size, transfer.buffer),
-                        mark, errors)
+            self._check(self.SET_REAL, self._set_transfer(transfer), mark, errors)
 
     def get_reals(self, transfer: Transfer) -> np.ndarray:
         if transfer.size:
             mark, errors = len(self.messages), self.errors_logged
-            self._check("fmi2GetReal", self._get_real(self._fmu.component, transfer.vr,
-                                                      transfer.size, transfer.buffer),
-                        mark, errors)
+            self._check(self.GET_REAL, self._get_transfer(transfer), mark, errors)
         return transfer.values
 
     def do_step(self, time: float, step: float) -> None:
         self.time = time
         mark, errors = len(self.messages), self.errors_logged
-        self._check("fmi2DoStep", self._do_step(self._fmu.component, time, step, 1),
-                    mark, errors)
+        self._check(f"{self.FMI}DoStep", self._step(time, step), mark, errors)
 
     def close(self) -> None:
         """Terminate and free the instance and delete its folder; never raises.
 
-        After ``fmi2Fatal`` no FMI function may be called (FMI 2.0, 2.1.3), so the
-        instance is then only dropped.
+        After status Fatal no FMI function may be called (FMI 2.0, 2.1.3; FMI 3.0,
+        2.2.3), so the instance is then only dropped.
         """
         try:
             if self._instantiated and not self._fatal:
                 try:
-                    self._fmu.fmi2Terminate(self._fmu.component)
+                    self._fmu.terminate()
                 except Exception:
                     pass
                 self._fmu.freeInstance()
@@ -180,3 +172,87 @@ class FmuInstance:
 
     def _remove_unzip(self) -> None:
         shutil.rmtree(self._unzip, ignore_errors=True)
+
+
+class Fmi2Instance(FmuInstance):
+    """An FMI 2.0 instance (fmpy ``FMU2Slave``)."""
+
+    FMI = "fmi2"
+    SLAVE = FMU2Slave
+    SET_REAL, GET_REAL = "fmi2SetReal", "fmi2GetReal"
+    SETTERS = {"Real": "setReal", "Integer": "setInteger", "Enumeration": "setInteger",
+               "Boolean": "setBoolean", "String": "setString"}
+
+    def _instantiate(self) -> None:
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(
+            lambda environment, instance, status, category, message:
+            self._log_message(status, category, message))
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        self._call("fmi2SetupExperiment", self._fmu.setupExperiment, None, self.time,
+                   self._stop_time)
+
+    def enter_initialization_mode(self) -> None:
+        self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode)
+
+    def _setter(self, port):
+        method = self.SETTERS[port.type]
+        return getattr(self._fmu, method), f"fmi2{method[0].upper()}{method[1:]}"
+
+    def _set_transfer(self, transfer: Transfer) -> int:
+        return self._set_real(self._fmu.component, transfer.vr, transfer.size, transfer.buffer)
+
+    def _get_transfer(self, transfer: Transfer) -> int:
+        return self._get_real(self._fmu.component, transfer.vr, transfer.size, transfer.buffer)
+
+    def _step(self, time: float, step: float) -> int:
+        return self._do_step(self._fmu.component, time, step, 1)
+
+
+class Fmi3Instance(FmuInstance):
+    """An FMI 3.0 co-simulation instance (fmpy ``FMU3Slave``)."""
+
+    FMI = "fmi3"
+    SLAVE = FMU3Slave
+    SET_REAL, GET_REAL = "fmi3SetFloat64", "fmi3GetFloat64"
+
+    def _instantiate(self) -> None:
+        self._fmu.instantiate(loggingOn=True, logMessage=(
+            lambda environment, status, category, message:
+            self._log_message(status, category, message)))
+        self._event, self._terminate = c_bool(), c_bool()
+        self._early, self._last_time = c_bool(), c_double()
+
+    def enter_initialization_mode(self) -> None:
+        self._call("fmi3EnterInitializationMode", self._fmu.enterInitializationMode, None,
+                   self.time, self._stop_time)
+
+    def _setter(self, port):
+        kind = "Int64" if port.fmi_type == "Enumeration" else port.fmi_type
+        return getattr(self._fmu, f"set{kind}"), f"fmi3Set{kind}"
+
+    def _set_transfer(self, transfer: Transfer) -> int:
+        return self._set_real(self._fmu.component, transfer.vr, transfer.size,
+                              transfer.buffer, transfer.size)
+
+    def _get_transfer(self, transfer: Transfer) -> int:
+        return self._get_real(self._fmu.component, transfer.vr, transfer.size,
+                              transfer.buffer, transfer.size)
+
+    def _step(self, time: float, step: float) -> int:
+        return self._do_step(self._fmu.component, time, step, 1, byref(self._event),
+                             byref(self._terminate), byref(self._early),
+                             byref(self._last_time))
+
+
+def open_instance(name: str, interface: FmuInterface) -> FmuInstance:
+    """An instance of the FMU ``interface`` for its FMI version (2.0 or 3.0)."""
+    versions = {"2.0": Fmi2Instance, "3.0": Fmi3Instance}
+    kind = versions.get(interface.fmi_version)
+    if kind is None:
+        raise SimulationError(name, "loading the FMU", None,
+                              detail=f"FMI version {interface.fmi_version} is not supported "
+                                     f"(supported: {', '.join(versions)})")
+    return kind(name, interface)

@@ -60,6 +60,7 @@ def _scenario_system(name: str, args=None):
     values = {n: v for n, v in _assignments(args)} if args is not None else {}
     system = scenario.system(**{n: v for n, v in values.items() if n in design})
     if args is not None:
+        system.fmi_version = int(getattr(args, "fmi_version", None) or 2)
         _apply_replacements(system, args)
         system.resolve()
         _apply_overrides(system, args, design)
@@ -68,28 +69,34 @@ def _scenario_system(name: str, args=None):
 
 def cmd_build(args) -> int:
     from .fmu_build import default_fmu_dir, ensure_fmus
-    out = Path(args.out) if args.out else default_fmu_dir()
-    ensure_fmus(out=out, force=args.force,
+    version = int(args.fmi_version)
+    out = Path(args.out) if args.out else default_fmu_dir(version)
+    ensure_fmus(out=out, force=args.force, fmi_version=version,
                 report=lambda name, built: print(f"{'built  ' if built else 'current'} "
                                                   f"{out / (name + '.fmu')}"))
     return 0
 
 
 def cmd_validate(args) -> int:
-    from .fmu_build import default_fmu_dir, ensure_fmus
+    from .fmu_build import FMI_VERSIONS, default_fmu_dir, ensure_fmus
     from .validation import fmutool_available, validate
-    folder = Path(args.dir) if args.dir else default_fmu_dir()
-    if not args.dir:
-        ensure_fmus(out=folder)
-    files = sorted(folder.glob("*.fmu"))
+    if args.dir:
+        folders = [Path(args.dir)]
+    else:
+        versions = [int(args.fmi_version)] if args.fmi_version else FMI_VERSIONS
+        folders = []
+        for version in versions:
+            folders.append(default_fmu_dir(version))
+            ensure_fmus(out=folders[-1], fmi_version=version)
+    files = [path for folder in folders for path in sorted(folder.glob("*.fmu"))]
     if not files:
-        print(f"no FMU in {folder}", file=sys.stderr)
+        print(f"no FMU in {', '.join(str(f) for f in folders)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     total = 0
     for path in files:
         problems = validate(path)
         total += len(problems)
-        print(f"{'OK     ' if not problems else 'PROBLEM'} {path.name}")
+        print(f"{'OK     ' if not problems else 'PROBLEM'} {path}")
         for problem in problems:
             print(f"    {problem}")
     checks = "fmpy, conventions" + (", fmutool -check" if fmutool_available() else
@@ -235,6 +242,7 @@ def cmd_run_ssp(args) -> int:
     from .scenarios import SCENARIOS
     from .ssp import open_ssp
     with open_ssp(args.file) as system:
+        system.fmi_version = int(args.fmi_version or 2)
         _apply_replacements(system, args)
         system.resolve()
         _apply_overrides(system, args)
@@ -254,6 +262,8 @@ def _add_run_options(parser, with_out=True) -> None:
     parser.add_argument("--replace", action="append", metavar="NAME=FMU_OR_TYPE",
                         help="swap the FMU of component NAME (a .fmu path or one of our FMU "
                              "types); refused with the list of port mismatches")
+    parser.add_argument("--fmi-version", choices=["2", "3"],
+                        help="build our FMU types as FMI 2.0 (default) or 3.0")
     if with_out:
         parser.add_argument("--out", help="output folder (default: runs/NAME)")
         parser.add_argument("--quiet", action="store_true", help="no progress bar or report")
@@ -268,11 +278,16 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="folder for the FMUs (default: build/fmus of the checkout, "
                                  "or the user cache; $MCOSIM_FMU_DIR overrides)")
     p.add_argument("--force", action="store_true", help="rebuild even if up to date")
+    p.add_argument("--fmi-version", choices=["2", "3"], default="2",
+                   help="FMI version to build (default 2; 3 builds with pythonfmu3 into the "
+                        "subfolder fmi3)")
     p.set_defaults(func=cmd_build)
     p = sub.add_parser("validate", help="validate every built FMU (fmpy, fmutool -check, "
                                         "conventions); non-zero exit on any finding")
-    p.add_argument("--dir", help="folder of FMUs to check (default: the build folder, "
-                                 "building missing FMUs first)")
+    p.add_argument("--dir", help="folder of FMUs to check (default: the FMI 2.0 and 3.0 "
+                                 "build folders, building missing FMUs first)")
+    p.add_argument("--fmi-version", choices=["2", "3"],
+                   help="check only the FMUs of this FMI version (default: both)")
     p.set_defaults(func=cmd_validate)
     p = sub.add_parser("fmus", help="print the ports, units, ranges and dependencies of "
                                     "every FMU as Markdown tables")

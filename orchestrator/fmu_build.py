@@ -1,12 +1,19 @@
-"""Build the package's FMUs with pythonfmu, skipping those whose sources did not change.
+"""Build the package's FMUs as FMI 2.0 or 3.0, skipping those whose sources did not change.
 
 Each FMU in :data:`fmus.FMU_SCRIPTS` is built from its script with ``components/`` and the
-shared FMU modules (every module of ``fmus/`` that is not an FMU script: the slave base
-``slave.py`` and the port declarations shared by several FMUs) bundled into the FMU's
-resources, as ``pythonfmu build -f fmus/<script> components <staged fmus package>
---no-external-tool``. A content hash of everything that goes into an FMU (the script, the
-shared modules, every file of ``components/`` and the pythonfmu version) is stored next
-to it; an FMU whose hash matches is not rebuilt. Building needs no network.
+shared FMU modules (every module of ``fmus/`` that is not an FMU script: the slave bases
+and the port declarations shared by several FMUs) bundled into the FMU's resources:
+
+* FMI 2.0: ``pythonfmu build -f fmus/<script> components <staged fmus package>
+  --no-external-tool``;
+* FMI 3.0: the same with ``pythonfmu3``, from a generated script that makes the FMI 3.0
+  class of the script's FMU (:func:`fmus.slave3.fmi3_variant`); the script itself is
+  staged in the ``fmus`` package.
+
+A content hash of everything that goes into an FMU (the script, the shared modules, every
+file of ``components/``, the FMI version and the version of the library that builds it)
+is stored next to it; an FMU whose hash matches is not rebuilt. FMI 3.0 FMUs go to the
+subfolder ``fmi3`` of the FMI 2.0 folder. Building needs no network.
 """
 from __future__ import annotations
 
@@ -20,6 +27,7 @@ from pathlib import Path
 from typing import Dict, Iterable, Optional
 
 import pythonfmu
+import pythonfmu3
 
 import components
 import fmus
@@ -27,6 +35,8 @@ import fmus
 FMUS_DIR = Path(fmus.__file__).resolve().parent
 COMPONENTS_DIR = Path(components.__file__).resolve().parent
 HASH_SUFFIX = ".source-hash"
+FMI_VERSIONS = (2, 3)
+BUILDERS = {2: ("pythonfmu", pythonfmu.__version__), 3: ("pythonfmu3", pythonfmu3.__version__)}
 
 
 def shared_modules() -> list:
@@ -39,20 +49,29 @@ class BuildError(RuntimeError):
     """An FMU could not be built."""
 
 
-def default_fmu_dir() -> Path:
+def check_fmi_version(fmi_version) -> int:
+    """``fmi_version`` as 2 or 3, or a :class:`BuildError` naming the allowed values."""
+    if str(fmi_version) not in ("2", "3"):
+        raise BuildError(f"FMI version {fmi_version!r} is not one of: 2, 3")
+    return int(fmi_version)
+
+
+def default_fmu_dir(fmi_version: int = 2) -> Path:
     """Where FMUs are built when no folder is given.
 
-    ``$MCOSIM_FMU_DIR`` if set; else ``build/fmus`` of the source checkout for an
-    editable install (the folder holding ``pyproject.toml`` above the package); else a
-    per-user cache folder (``$XDG_CACHE_HOME/manipulator-cosim/fmus``).
+    For FMI 2.0: ``$MCOSIM_FMU_DIR`` if set; else ``build/fmus`` of the source checkout
+    for an editable install (the folder holding ``pyproject.toml`` above the package);
+    else a per-user cache folder (``$XDG_CACHE_HOME/manipulator-cosim/fmus``). FMI 3.0
+    FMUs go to the subfolder ``fmi3`` of that folder.
     """
     if os.environ.get("MCOSIM_FMU_DIR"):
-        return Path(os.environ["MCOSIM_FMU_DIR"]).expanduser().resolve()
-    checkout = FMUS_DIR.parent
-    if (checkout / "pyproject.toml").is_file():
-        return checkout / "build" / "fmus"
-    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
-    return cache / "manipulator-cosim" / "fmus"
+        base = Path(os.environ["MCOSIM_FMU_DIR"]).expanduser().resolve()
+    elif (FMUS_DIR.parent / "pyproject.toml").is_file():
+        base = FMUS_DIR.parent / "build" / "fmus"
+    else:
+        cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+        base = cache / "manipulator-cosim" / "fmus"
+    return base / "fmi3" if check_fmi_version(fmi_version) == 3 else base
 
 
 def identifiers() -> list:
@@ -68,9 +87,10 @@ def _script(identifier: str) -> Path:
                          f"{', '.join(identifiers())}") from None
 
 
-def source_hash(identifier: str) -> str:
-    """SHA-256 of every source that goes into the FMU ``identifier``."""
-    digest = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\n".encode())
+def source_hash(identifier: str, fmi_version: int = 2) -> str:
+    """SHA-256 of every source that goes into the FMU ``identifier`` of ``fmi_version``."""
+    library, version = BUILDERS[check_fmi_version(fmi_version)]
+    digest = hashlib.sha256(f"FMI {fmi_version}, {library} {version}\n".encode())
     files = [_script(identifier)] + shared_modules()
     files += sorted(p for p in COMPONENTS_DIR.rglob("*.py") if "__pycache__" not in p.parts)
     for path in files:
@@ -79,25 +99,47 @@ def source_hash(identifier: str) -> str:
     return digest.hexdigest()
 
 
-def fmu_path(identifier: str, out: Optional[Path] = None) -> Path:
-    return Path(out or default_fmu_dir()) / f"{identifier}.fmu"
+def fmu_path(identifier: str, out: Optional[Path] = None, fmi_version: int = 2) -> Path:
+    return Path(out or default_fmu_dir(fmi_version)) / f"{identifier}.fmu"
 
 
-def is_current(identifier: str, out: Optional[Path] = None) -> bool:
+def is_current(identifier: str, out: Optional[Path] = None, fmi_version: int = 2) -> bool:
     """True when the built FMU exists and was built from the current sources."""
-    path = fmu_path(identifier, out)
+    path = fmu_path(identifier, out, fmi_version)
     stamp = path.with_name(path.name + HASH_SUFFIX)
-    return path.is_file() and stamp.is_file() and stamp.read_text().strip() == source_hash(identifier)
+    return (path.is_file() and stamp.is_file()
+            and stamp.read_text().strip() == source_hash(identifier, fmi_version))
 
 
-def build_script(script: Path, out: Path) -> Path:
+FMI3_SCRIPT = '''"""FMI 3.0 build of fmus/{script} (generated by mcosim build --fmi-version 3)."""
+from fmus.{module} import {name} as Fmi2Definition
+from fmus.slave3 import Fmi3Slave, fmi3_variant
+
+Fmi3Definition = fmi3_variant(Fmi2Definition)
+
+
+class {name}(Fmi3Definition, Fmi3Slave):
+    """FMI 3.0 FMU {name}: the class of fmus/{script} over the FMI 3.0 adapter."""
+'''
+
+
+def _slave_class_name(script: Path) -> str:
+    """The name of the class a script defines over :class:`fmus.slave.CosimSlave`."""
+    for line in script.read_text().splitlines():
+        if line.startswith("class ") and "(CosimSlave)" in line:
+            return line[len("class "):line.index("(")]
+    raise BuildError(f"{script} defines no class over CosimSlave, which FMI 3.0 builds need")
+
+
+def build_script(script: Path, out: Path, fmi_version: int = 2) -> Path:
     """Build the FMU defined by the slave ``script`` into ``out``; returns its path.
 
     The script may subclass :class:`fmus.slave.CosimSlave`: ``components/`` and the shared
-    FMU modules are bundled with it. The FMU is named after the slave class (pythonfmu's model
+    FMU modules are bundled with it. The FMU is named after the slave class (the model
     identifier) and replaces an older file atomically.
     """
-    out = Path(out)
+    out, script = Path(out), Path(script)
+    fmi_version = check_fmi_version(fmi_version)
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="mcosim-build-") as temp:
         staging = Path(temp) / "fmus"
@@ -106,8 +148,14 @@ def build_script(script: Path, out: Path) -> Path:
         (staging / "__init__.py").write_text('"""Shared FMU modules bundled into an FMU."""\n')
         for module in shared_modules():
             shutil.copy2(module, staging / module.name)
+        if fmi_version == 3:
+            shutil.copy2(script, staging / script.name)
+            generated = Path(temp) / f"{script.stem}_fmi3.py"
+            generated.write_text(FMI3_SCRIPT.format(script=script.name, module=script.stem,
+                                                    name=_slave_class_name(script)))
+            script = generated
         dest = Path(temp) / "out"
-        command = [sys.executable, "-m", "pythonfmu", "build", "-f", str(script),
+        command = [sys.executable, "-m", BUILDERS[fmi_version][0], "build", "-f", str(script),
                    "-d", str(dest), "--no-external-tool", str(COMPONENTS_DIR), str(staging)]
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(
             [str(FMUS_DIR.parent)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
@@ -123,26 +171,29 @@ def build_script(script: Path, out: Path) -> Path:
     return target
 
 
-def build_fmu(identifier: str, out: Optional[Path] = None) -> Path:
+def build_fmu(identifier: str, out: Optional[Path] = None, fmi_version: int = 2) -> Path:
     """Build one of the package's FMUs into ``out`` and stamp its source hash."""
-    target = build_script(_script(identifier), Path(out or default_fmu_dir()))
+    target = build_script(_script(identifier), Path(out or default_fmu_dir(fmi_version)),
+                          fmi_version)
     if target.name != f"{identifier}.fmu":
         raise BuildError(f"{_script(identifier).name} built {target.name}, "
                          f"expected {identifier}.fmu")
-    target.with_name(target.name + HASH_SUFFIX).write_text(source_hash(identifier) + "\n")
+    target.with_name(target.name + HASH_SUFFIX).write_text(
+        source_hash(identifier, fmi_version) + "\n")
     return target
 
 
 def ensure_fmus(names: Optional[Iterable[str]] = None, out: Optional[Path] = None,
-                force: bool = False, report=None) -> Dict[str, Path]:
-    """Build every FMU in ``names`` (default: all) that is missing or stale.
+                force: bool = False, report=None, fmi_version: int = 2) -> Dict[str, Path]:
+    """Build every FMU in ``names`` (default: all) of ``fmi_version`` that is missing or stale.
 
     ``report(identifier, built)`` is called for each FMU if given. Returns the paths.
     """
     paths = {}
     for identifier in (identifiers() if names is None else names):
-        built = force or not is_current(identifier, out)
-        paths[identifier] = build_fmu(identifier, out) if built else fmu_path(identifier, out)
+        built = force or not is_current(identifier, out, fmi_version)
+        paths[identifier] = (build_fmu(identifier, out, fmi_version) if built
+                             else fmu_path(identifier, out, fmi_version))
         if report is not None:
             report(identifier, built)
     return paths

@@ -1,8 +1,11 @@
 """What an FMU declares: its ports, their units and ranges, and its direct feedthrough.
 
 Everything here is read from ``modelDescription.xml`` (through fmpy), so third-party FMUs
-are treated exactly like ours. An output without a ``dependencies`` attribute depends on
-every input (FMI 2.0, section 2.2.8).
+are treated exactly like ours, FMI 2.0 or 3.0. An output without a ``dependencies``
+attribute depends on every input (FMI 2.0, section 2.2.8; FMI 3.0, section 2.4.8). A
+port's ``type`` is the SSP type kind (``Real``, ``Integer``, ``Boolean``, ``String``,
+``Enumeration``) whatever the FMI version; ``fmi_type`` is the type the FMU declares
+(e.g. ``Float64``, ``Int32``).
 """
 from __future__ import annotations
 
@@ -29,6 +32,14 @@ class Port:
     minimum: Optional[float]
     maximum: Optional[float]
     description: str
+    fmi_type: str
+
+
+# FMI 3.0 variable types by the SSP type kind they carry (FMI 2.0 types are the kinds).
+FMI3_TYPE_KINDS = {"Float32": "Real", "Float64": "Real", "Int8": "Integer",
+                   "UInt8": "Integer", "Int16": "Integer", "UInt16": "Integer",
+                   "Int32": "Integer", "UInt32": "Integer", "Int64": "Integer",
+                   "UInt64": "Integer"}
 
 
 @dataclass
@@ -58,9 +69,9 @@ class FmuInterface:
         for v in md.modelVariables:
             unit = v.unit if v.unit is not None else (
                 v.declaredType.unit if v.declaredType is not None else None)
-            ports[v.name] = Port(v.name, v.valueReference, v.causality, v.variability, v.type,
-                                 unit, v.start, _number(v.min), _number(v.max),
-                                 v.description or "")
+            ports[v.name] = Port(v.name, v.valueReference, v.causality, v.variability,
+                                 FMI3_TYPE_KINDS.get(v.type, v.type), unit, v.start,
+                                 _number(v.min), _number(v.max), v.description or "", v.type)
         inputs = frozenset(p.name for p in ports.values() if p.causality == "input")
         feedthrough = {}
         for unknown in md.outputs:

@@ -33,7 +33,7 @@ from typing import Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
-from .binding import FmuInstance
+from .binding import FmuInstance, open_instance
 from .errors import ConfigurationError, SimulationError
 from .ordering import state_output_components, step_order
 from .recorder import Recorder, Results
@@ -106,7 +106,7 @@ class Master:
         started = None
         try:
             for n in self.names:
-                instances[n] = FmuInstance(n, system.interfaces[n])
+                instances[n] = open_instance(n, system.interfaces[n])
             ins = {n: instances[n].transfer(self.inputs[n]) for n in self.names}
             outs = {n: instances[n].transfer(self.outputs[n]) for n in self.names}
             parameters = system.component_parameters()

@@ -9,7 +9,8 @@ A :class:`System` is built in Python, in the spirit of Drake's ``DiagramBuilder`
     system.parameter("stiffness", 1e5, ["surface.k"], unit="N/m")
 
 and is written to and read from SSP 1.0 by :mod:`orchestrator.ssp`. A component refers to
-an FMU file or to the type name of one of the package's FMUs (built on demand).
+an FMU file or to the type name of one of the package's FMUs (built on demand, as FMI 2.0
+or, with ``system.fmi_version = 3``, as FMI 3.0).
 :meth:`System.resolve` reads every FMU's interface and checks every name, causality and
 unit, with errors that list the valid names.
 """
@@ -58,8 +59,9 @@ def split_port(reference: str) -> Tuple[str, str]:
     return component, variable
 
 
-def resolve_fmu(reference: str, fmu_dir: Optional[Path] = None) -> Path:
-    """The FMU file for ``reference``: a path to an ``.fmu``, or one of our FMU types."""
+def resolve_fmu(reference: str, fmu_dir: Optional[Path] = None, fmi_version: int = 2) -> Path:
+    """The FMU file for ``reference``: a path to an ``.fmu``, or one of our FMU types
+    (built as FMI ``fmi_version``)."""
     from . import fmu_build
 
     path = Path(reference)
@@ -69,7 +71,7 @@ def resolve_fmu(reference: str, fmu_dir: Optional[Path] = None) -> Path:
         return path
     if reference not in fmu_build.identifiers():
         raise unknown_name("FMU type", reference, fmu_build.identifiers())
-    return fmu_build.ensure_fmus([reference], fmu_dir)[reference]
+    return fmu_build.ensure_fmus([reference], fmu_dir, fmi_version=fmi_version)[reference]
 
 
 class System:
@@ -90,6 +92,7 @@ class System:
         self.interfaces: Dict[str, FmuInterface] = {}
         self.design: Dict[str, float] = {}  # design parameters the scenario was built with
         self.step_targets: List[str] = []  # component parameters that follow the step
+        self.fmi_version = 2  # the FMI version our FMU types are built as
 
     # ------------------------------------------------------------------ building
     def add(self, name: str, fmu: str, parameters: Optional[Dict[str, object]] = None,
@@ -136,8 +139,8 @@ class System:
         if name not in self.components:
             raise unknown_name("component", name, self.components)
         old = self.interfaces.get(name) or FmuInterface.read(
-            resolve_fmu(self.components[name].fmu, fmu_dir))
-        new = FmuInterface.read(resolve_fmu(str(fmu), fmu_dir))
+            resolve_fmu(self.components[name].fmu, fmu_dir, self.fmi_version))
+        new = FmuInterface.read(resolve_fmu(str(fmu), fmu_dir, self.fmi_version))
         used = [(split_port(c.source)[1], "output") for c in self.connections
                 if split_port(c.source)[0] == name]
         used += [(split_port(c.destination)[1], "input") for c in self.connections
@@ -206,7 +209,7 @@ class System:
         if not (self.step > 0) or not (self.stop >= 0):
             raise ConfigurationError(
                 f"step = {self.step} s must be > 0 and stop = {self.stop} s must be >= 0")
-        self.interfaces = {name: FmuInterface.read(resolve_fmu(c.fmu, fmu_dir))
+        self.interfaces = {name: FmuInterface.read(resolve_fmu(c.fmu, fmu_dir, self.fmi_version))
                            for name, c in self.components.items()}
         connected = {c.destination for c in self.connections}
         for name, component in self.components.items():

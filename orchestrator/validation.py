@@ -41,7 +41,7 @@ def convention_problems(path: Path) -> List[str]:
     md = read_model_description(str(path), validate=False)
     problems = []
     for v in md.modelVariables:
-        if v.type == "Real" and not (v.unit or (v.declaredType and v.declaredType.unit)):
+        if v.type in ("Real", "Float64") and not (v.unit or (v.declaredType and v.declaredType.unit)):
             problems.append(f"variable {v.name} declares no unit")
         if not v.description:
             problems.append(f"variable {v.name} has no description")

@@ -12,8 +12,7 @@ from fmus.slave import CosimSlave
 class Probe(CosimSlave):
     description = "Test probe: records steps, step sizes and inputs"
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+    def declare_ports(self):
         self.parameter("fail_at", -1.0, "s", "Inject a failure in the step starting at this "
                        "time (negative: never)", minimum=-1.0)
         self.input("u", 0.0, "m", "Probed input")

@@ -5,8 +5,7 @@ from fmus.slave import CosimSlave
 class Sampler(CosimSlave):
     description = "Test sampler: output = the input held over the last step"
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+    def declare_ports(self):
         self.input("u", 0.0, "m", "Sampled input")
         self.output("sampled", "m", "Input held over the last step")
         self.held = 0.0

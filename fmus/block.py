@@ -1,0 +1,345 @@
+"""The FMI-independent part of every manipulator-cosim FMU: ports, ranges, values, errors.
+
+An FMU script in ``fmus/`` subclasses :class:`fmus.slave.CosimSlave` (FMI 2.0); the same
+class is also built as FMI 3.0 (:mod:`fmus.slave3`). The script declares its ports in
+``declare_ports()`` with :meth:`CosimBlock.parameter`, :meth:`CosimBlock.input` and
+:meth:`CosimBlock.output` (or their ``vector_`` forms), and implements three hooks that
+delegate to a component of ``components/``:
+
+``build_component()``
+    create the model from the parameter values (called whenever a parameter changed);
+``compute_outputs()``
+    write the outputs for the current time, state and inputs;
+``advance(t, h)``
+    advance the internal state from ``t`` to ``t + h`` with the inputs held (zero-order
+    hold over the communication step). The inputs are those the master set before the
+    step call; outputs are not re-evaluated with them before ``advance``.
+
+What this class guarantees, whatever the FMI version:
+
+* a unit (with its SI base-unit exponents), ``min`` and ``max`` on every real variable;
+* truthful output ``dependencies`` (the FMI libraries write none, which FMI reads as
+  "depends on every input": a master would then see direct feedthrough, and algebraic
+  loops, everywhere);
+* outputs that always reflect the current inputs and parameters (they are recomputed
+  lazily on the next get after any set), so that a master can propagate values in
+  initialisation mode, and output start values that are the true initial outputs for the
+  default parameters (``initial="exact"``);
+* error handling that never lets a Python exception reach the FMI library. pythonfmu
+  0.7.0 and pythonfmu3 0.3.4 turn any exception into status Fatal *and destroy the Python
+  instance*, so a host that then calls terminate crashes. Instead, a bad parameter or
+  input is logged with status Error (category ``logStatusError``) with a message naming
+  the variable and its allowed range, and the next step call reports the failure (FMI
+  2.0: ``fmi2Discard``, the only failure pythonfmu lets Python return; FMI 3.0:
+  ``fmi3Error``); the instance stays valid and can be terminated and freed. A failure is
+  permanent for the instance (every later step is refused; outputs keep their last valid
+  values); instantiate a new one. Parameters are ``fixed``: setting one after
+  initialisation is such a failure.
+
+The FMI adapters (:class:`fmus.slave.CosimSlave`, :class:`fmus.slave3.CosimSlave3`)
+supply the variable objects (:meth:`CosimBlock.declare_variable`), the FMI callbacks and
+the model-description details of their version.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable, Dict, Iterable, List, Optional, Sequence
+
+import numpy as np
+
+# SI base-unit exponents (kg, m, s, rad) of the units our FMUs use.
+UNIT_EXPONENTS: Dict[str, Dict[str, int]] = {
+    "1": {},
+    "s": {"s": 1},
+    "m": {"m": 1},
+    "m/s": {"m": 1, "s": -1},
+    "m/s2": {"m": 1, "s": -2},
+    "m/s3": {"m": 1, "s": -3},
+    "rad": {"rad": 1},
+    "rad/s": {"rad": 1, "s": -1},
+    "rad/s2": {"rad": 1, "s": -2},
+    "rad/s3": {"rad": 1, "s": -3},
+    "kg": {"kg": 1},
+    "kg.m2": {"kg": 1, "m": 2},
+    "N": {"kg": 1, "m": 1, "s": -2},
+    "N.m": {"kg": 1, "m": 2, "s": -2},
+    "N.m/s": {"kg": 1, "m": 2, "s": -3},
+    "N/s": {"kg": 1, "m": 1, "s": -3},
+    "N/m": {"kg": 1, "s": -2},
+    "N.s/m": {"kg": 1, "s": -1},
+    "N.m2": {"kg": 1, "m": 3, "s": -2},
+    "N.m2/s": {"kg": 1, "m": 3, "s": -3},
+    "N.s": {"kg": 1, "m": 1, "s": -1},
+    "N.m.s": {"kg": 1, "m": 2, "s": -1},
+    "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
+    "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
+    "kg/m": {"kg": 1, "m": -1},
+    "kg.m": {"kg": 1, "m": 1},
+    "kg/s": {"kg": 1, "s": -1},
+    "1/kg": {"kg": -1},
+    "m2": {"m": 2},
+    "J": {"kg": 1, "m": 2, "s": -2},
+    "W": {"kg": 1, "m": 2, "s": -3},
+    "1/s": {"s": -1},
+    "m/s4": {"m": 1, "s": -4},
+    "m/s5": {"m": 1, "s": -5},
+    "m/s6": {"m": 1, "s": -6},
+}
+
+
+class InvalidValue(ValueError):
+    """A parameter or input value outside its allowed range."""
+
+
+def vector_names(name: str, size: int) -> List[str]:
+    """FMI structured names of a vector: ``x[1] .. x[size]``."""
+    return [f"{name}[{i}]" for i in range(1, size + 1)]
+
+
+class CosimBlock:
+    """FMI-independent base of the manipulator-cosim FMUs (see the module docstring)."""
+
+    author = "manipulator-cosim"
+    license = "MIT"
+    description = ""
+    #: FMI call names used in messages; the adapters set their version's.
+    FMI = "fmi"
+    GET_REAL = "GetReal"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.v: Dict[str, object] = {}
+        self.time = 0.0
+        self._ranges: Dict[str, tuple] = {}
+        self._choices: Dict[str, tuple] = {}
+        self._units: Dict[str, str] = {}
+        self._inputs: List[str] = []
+        self._outputs: List[str] = []
+        self._dependencies: Dict[str, tuple] = {}
+        self._parameters_changed = True
+        self._outputs_stale = True
+        self.failure: Optional[str] = None
+        self._initialized = False
+        self.declare_fmi_variables()
+        self.declare_ports()
+
+    # ------------------------------------------------------------------ declaration
+    def declare_fmi_variables(self) -> None:
+        """Declare the variables an FMI version requires of every FMU (adapter)."""
+
+    def declare_ports(self) -> None:
+        """Declare every parameter, input and output (override)."""
+
+    def declare_variable(self, name: str, kind: str, causality: str, variability: str,
+                         description: str, unit: Optional[str], minimum, maximum,
+                         getter: Callable, setter: Optional[Callable]) -> None:
+        """Register one variable with the FMI library (implemented by the adapter).
+
+        ``kind`` is ``"real"``, ``"integer"`` or ``"string"``; ``causality`` and
+        ``variability`` are FMI names (``"parameter"``, ``"fixed"``, ...).
+        """
+        raise NotImplementedError
+
+    def _register(self, name, start, causality, variability, description, unit,
+                  minimum=None, maximum=None, kind="real", choices=None):
+        self.v[name] = start
+
+        def getter(key=name):
+            return self.v[key]
+
+        setter = None
+        if causality == "parameter":
+            def setter(value, key=name):
+                if self._initialized:
+                    self._fail(f"{self.FMI}Set({key})", InvalidValue(
+                        f"parameter {key} is fixed: it cannot change after initialisation"))
+                    return
+                self.v[key] = value
+                self._parameters_changed = True
+                self._outputs_stale = True
+        elif causality == "input":
+            def setter(value, key=name):
+                self.v[key] = value
+                self._outputs_stale = True
+        if choices is not None:
+            self._choices[name] = tuple(choices)
+        if kind == "real":
+            self._units[name] = unit
+        self.declare_variable(name, kind, causality, variability, description, unit,
+                              minimum, maximum, getter, setter)
+        self._ranges[name] = (minimum, maximum)
+
+    def parameter(self, name: str, start: float, unit: str, description: str,
+                  minimum: float = -math.inf, maximum: float = math.inf):
+        """Declare a fixed real parameter with its allowed closed range."""
+        self._register(name, float(start), "parameter", "fixed", description, unit,
+                       minimum, maximum)
+
+    def integer_parameter(self, name: str, start: int, description: str,
+                          minimum: int, maximum: int):
+        """Declare a fixed integer parameter (e.g. a choice) with its range."""
+        self._register(name, int(start), "parameter", "fixed", description, None,
+                       minimum, maximum, kind="integer")
+
+    def choice_parameter(self, name: str, start: str, description: str,
+                         choices: Sequence[str]):
+        """Declare a fixed string parameter that must be one of ``choices``."""
+        self._register(name, str(start), "parameter", "fixed",
+                       f"{description} (one of: {', '.join(choices)})", None,
+                       kind="string", choices=choices)
+
+    def vector_parameter(self, name: str, start: Sequence[float], unit: str,
+                         description: str, minimum=-math.inf, maximum=math.inf):
+        for i, (element, value) in enumerate(zip(vector_names(name, len(start)), start)):
+            self.parameter(element, value, unit, f"{description} (component {i + 1})",
+                           minimum, maximum)
+
+    def input(self, name: str, start: float, unit: str, description: str):
+        self._register(name, float(start), "input", "continuous", description, unit)
+        self._inputs.append(name)
+
+    def vector_input(self, name: str, start: Sequence[float], unit: str, description: str):
+        for i, (element, value) in enumerate(zip(vector_names(name, len(start)), start)):
+            self.input(element, value, unit, f"{description} (component {i + 1})")
+
+    def output(self, name: str, unit: str, description: str, depends_on: Iterable[str] = ()):
+        """Declare an output and the inputs it depends on directly (feedthrough).
+
+        ``depends_on`` names inputs or input vectors (``"x"`` stands for ``x[1..n]``).
+        """
+        self._register(name, 0.0, "output", "continuous", description, unit)
+        self._outputs.append(name)
+        self._dependencies[name] = tuple(depends_on)
+
+    def vector_output(self, name: str, size: int, unit: str, description: str,
+                      depends_on: Iterable[str] = ()):
+        for i, element in enumerate(vector_names(name, size)):
+            self.output(element, unit, f"{description} (component {i + 1})", depends_on)
+
+    def output_dependencies(self) -> Dict[str, List[str]]:
+        """For every output, the names of the inputs it depends on directly."""
+        result = {}
+        for name in self._outputs:
+            inputs = []
+            for dependency in self._dependencies[name]:
+                if dependency in self._inputs:
+                    inputs.append(dependency)
+                else:
+                    elements = [n for n in self._inputs if n.startswith(dependency + "[")]
+                    if not elements:
+                        raise ValueError(f"output {name} depends on unknown input {dependency}")
+                    inputs.extend(elements)
+            result[name] = inputs
+        return result
+
+    def units_used(self) -> List[str]:
+        """Every unit a real variable declares, sorted."""
+        return sorted(set(self._units.values()))
+
+    # ------------------------------------------------------------------ value access
+    def vector(self, name: str, size: int) -> np.ndarray:
+        """The current values of ``name[1..size]`` as an array."""
+        return np.array([self.v[element] for element in vector_names(name, size)])
+
+    def set_vector(self, name: str, values) -> None:
+        for element, value in zip(vector_names(name, len(values)), values):
+            self.v[element] = float(value)
+
+    def check_sample_time(self, h: float, name: str = "dT", what: str = "sample time"):
+        """Refuse a communication step ``h`` that differs from the parameter ``name``."""
+        dT = self.v[name]
+        if abs(h - dT) > 1e-9 * dT:
+            raise InvalidValue(f"communication step h = {h:g} s differs from the {what} "
+                               f"{name} = {dT:g} s; set {name} to the communication step")
+
+    def finite_input(self, name: str, size: Optional[int] = None):
+        """An input (or input vector) value, refusing NaN and Inf with a named error."""
+        value = self.v[name] if size is None else self.vector(name, size)
+        if not np.all(np.isfinite(value)):
+            raise InvalidValue(f"input {name} = {value} is not finite")
+        return value
+
+    # ------------------------------------------------------------------ hooks
+    def build_component(self) -> None:
+        """Create the component from the parameters (override)."""
+
+    def compute_outputs(self) -> None:
+        """Write every output for the current time, state and inputs (override)."""
+        raise NotImplementedError
+
+    def advance(self, t: float, h: float) -> None:
+        """Advance the state from ``t`` to ``t + h``; stateless blocks keep the default."""
+
+    # ------------------------------------------------------------------ error handling
+    def _check_parameter_ranges(self) -> None:
+        for name, choices in self._choices.items():
+            if self.v[name] not in choices:
+                raise InvalidValue(f"parameter {name} = {self.v[name]!r} is not one of: "
+                                   f"{', '.join(choices)}")
+        for name, (low, high) in self._ranges.items():
+            if name in self._inputs or name in self._outputs or name in self._choices:
+                continue
+            value = self.v[name]
+            low = -math.inf if low is None else low
+            high = math.inf if high is None else high
+            if not (isinstance(value, int) or math.isfinite(value)) or not (low <= value <= high):
+                unit = self._units.get(name) or ""
+                raise InvalidValue(f"parameter {name} = {value} is out of range: allowed "
+                                   f"[{low:g}, {high:g}] {unit}".rstrip())
+
+    def log_error(self, message: str) -> None:
+        """Log ``message`` with status Error (implemented by the adapter)."""
+        raise NotImplementedError
+
+    def _fail(self, call: str, error: Exception) -> None:
+        self.failure = f"{call}: {error}"
+        self.log_error(f"{self.instance_name}: {self.failure}")
+
+    def _guarded(self, call: str, action: Callable[[], None]) -> bool:
+        if self.failure is not None:
+            self.log_error(f"{self.instance_name}: refused {call} after an earlier error "
+                           f"({self.failure})")
+            return False
+        try:
+            action()
+        except Exception as error:  # any failure must stay inside the FMU (see module doc)
+            self._fail(call, error)
+            return False
+        return True
+
+    def _refresh(self) -> None:
+        if self._parameters_changed:
+            self._check_parameter_ranges()
+            self.build_component()
+            self._parameters_changed = False
+        self.compute_outputs()
+        self._outputs_stale = False
+
+    # ------------------------------------------------------------------ life cycle
+    def _start_at(self, start_time: float) -> None:
+        """Set the start time (FMI 2.0 setup experiment)."""
+        self.time = float(start_time)
+        self._outputs_stale = True
+
+    def _finish_initialization(self) -> None:
+        """Leave initialisation mode: build the component and evaluate the outputs."""
+        self._guarded(f"{self.FMI}ExitInitializationMode", self._refresh)
+        self._initialized = True
+
+    def _refresh_outputs_if_stale(self) -> None:
+        """Recompute the outputs before a get if a set made them stale."""
+        if self._outputs_stale and self.failure is None:
+            self._guarded(f"{self.FMI}{self.GET_REAL}", self._refresh)
+
+    def _step(self, current_time: float, step_size: float) -> bool:
+        """Advance one communication step; False (error logged) if it failed."""
+        def step():
+            if self._parameters_changed:
+                self._refresh()
+            # No re-evaluation with the inputs just set: a block that evaluates one sample
+            # per step (e.g. a passivity observer) commits the sample last evaluated.
+            self.advance(current_time, step_size)
+            self.time = current_time + step_size
+            self.compute_outputs()
+            self._outputs_stale = False
+        return self._guarded(f"{self.FMI}DoStep at t = {current_time:.9g} s", step)

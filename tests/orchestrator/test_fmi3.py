@@ -1,0 +1,54 @@
+"""The orchestrator runs the FMI 3.0 builds (fmpy ``FMU3Slave``) like the FMI 2.0 ones.
+
+Every registered scenario gives bit-identical results with FMI 3.0 and FMI 2.0 FMUs (the
+same components behind both; a short run of 50 base steps keeps the test fast), and a
+failing FMI 3.0 component stops the run with the component, the call and the time.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from orchestrator.cli import main
+from orchestrator.errors import SimulationError
+from orchestrator.master import Master
+from orchestrator.scenarios import SCENARIOS, get
+from orchestrator.system import System
+
+
+def short_system(name: str, fmi_version: int) -> System:
+    system = get(name).system()
+    system.fmi_version = fmi_version
+    system.stop = 50 * system.step * max(c.step_multiple for c in system.components.values())
+    return system.resolve()
+
+
+@pytest.mark.parametrize("name", sorted(SCENARIOS))
+def test_every_scenario_gives_the_same_results_with_fmi3(package_fmus, name):
+    fmi2 = short_system(name, 2)
+    fmi3 = short_system(name, 3)
+    assert {i.fmi_version for i in fmi3.interfaces.values()} == {"3.0"}
+    two, three = Master(fmi2).run(), Master(fmi3).run()
+    assert three.names == two.names
+    assert np.array_equal(three.data, two.data)
+
+
+def test_failing_fmi3_component_names_the_call_and_time(package_fmus):
+    system = System("bad-surface", step=1e-3, stop=0.01)
+    system.fmi_version = 3
+    system.add("surface", "CompliantSurface", {"k": 1e5, "n[1]": 0.0})
+    with pytest.raises(SimulationError) as raised:
+        Master(system.resolve()).run()
+    text = str(raised.value)
+    assert "component 'surface' failed in fmi3GetFloat64 at t = 0 s" in text
+    assert "normal n = [0.0, 0.0, 0.0] is out of range" in text
+
+
+def test_cli_builds_and_runs_fmi3(package_fmus, tmp_path, capsys):
+    assert main(["build", "--fmi-version", "3"]) == 0
+    assert "fmi3/CompliantSurface.fmu" in capsys.readouterr().out
+    out2, out3 = tmp_path / "two", tmp_path / "three"
+    assert main(["run", "surface-probe", "--stop", "0.1", "--out", str(out2), "--quiet"]) == 0
+    assert main(["run", "surface-probe", "--stop", "0.1", "--fmi-version", "3",
+                 "--out", str(out3), "--quiet"]) == 0
+    assert (out2 / "results.csv").read_bytes() == (out3 / "results.csv").read_bytes()
