@@ -11,6 +11,7 @@ FMU_SCRIPTS = {
     "SingularityRobustID": "singularity_robust_id_fmu.py",
     "FlexibleLinkPlant": "flexible_link_plant_fmu.py",
     "TipPDController": "tip_pd_fmu.py",
+    "HubPDController": "hub_pd_fmu.py",
     "PassivityTwoPort": "passivity_two_port_fmu.py",
     "SineTrajectory": "sine_trajectory_fmu.py",
     "AnthropomorphicArm": "anthropomorphic_arm_fmu.py",

@@ -1,5 +1,13 @@
-"""Scenarios ``flexlink-nopc`` and ``flexlink-pc``: noncollocated tip PD of a flexible link,
-without and with the time-domain passivity controller (Ryu, Kwon & Hannaford, fig. 9).
+"""Flexible-link scenarios: tip or hub PD, with or without the PO/PC two-port (Ryu, Kwon &
+Hannaford, fig. 9).
+
+``flexlink-nopc`` and ``flexlink-pc``: noncollocated tip PD through the two-port, without
+and with the time-domain passivity controllers. Two swaps of one component show what the
+two-port does: ``flexlink-direct`` removes it (the tip PD drives the plant and the
+source's virtual feedback directly; with the PCs off the two-port is transparent, so
+this runs exactly as ``flexlink-nopc``), and ``flexlink-hubpd`` replaces the tip PD by
+the collocated ``HubPDController`` on the hub angle (passive: its observer stays
+non-negative and the PCs have nothing to dissipate).
 
 ``SineTrajectory`` (``x_d = A sin(omega t)``) and the ``FlexibleLinkPlant`` feed the
 ``TipPDController``; its torque enters the ``PassivityTwoPort`` at both ports: the right
@@ -15,11 +23,13 @@ until then is kept.
 """
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 from typing import List
 
 import numpy as np
 
+from components.hub_pd import HubPD
 from components.sine_trajectory import SineTrajectory
 from components.tip_pd import TipPD
 
@@ -31,57 +41,77 @@ LINK = (("EI", 11.85, "N.m2", "flexural rigidity"), ("rhoA", 0.2457, "kg/m", "ma
         ("L", 1.1938, "m", "link length"), ("Me", 0.5867, "kg", "tip mass"),
         ("Je", 0.2787, "kg.m2", "tip inertia as printed (0.0027 plausible)"),
         ("Ih", 0.016, "kg.m2", "hub inertia"), ("zeta", 0.01, "1", "modal damping ratio"))
-DESIGN = tuple(DesignParameter(n, v, u, d) for n, v, u, d in LINK) + (
-    DesignParameter("Kp", 30.0, "N", "tip PD proportional gain (N m per m)"),
-    DesignParameter("Kd", 8.0, "N.s", "tip PD derivative gain (N m per m/s)"),
+COMMON = tuple(DesignParameter(n, v, u, d) for n, v, u, d in LINK) + (
     DesignParameter("amplitude", 0.1, "m", "desired tip motion x_d = A sin(omega t)"),
     DesignParameter("omega", 1.0, "rad/s", "angular frequency of x_d"),
     DesignParameter("max_tip", 10.0, "m", "the run stops when the tip leaves this range"))
+TIP_GAINS = (DesignParameter("Kp", 30.0, "N", "tip PD proportional gain (N m per m)"),
+             DesignParameter("Kd", 8.0, "N.s", "tip PD derivative gain (N m per m/s)"))
+# The hub gains default to the tip gains times L: the same stiffness for a rigid link.
+HUB_GAINS = (DesignParameter("Kp_hub", 30.0 * 1.1938, "N.m/rad", "hub PD proportional gain"),
+             DesignParameter("Kd_hub", 8.0 * 1.1938, "N.m.s/rad", "hub PD derivative gain"))
+# Controller inputs from the plant: tip feedback (noncollocated) or hub feedback.
+FEEDBACK = {"tip": (("plant.y", "pd.y"), ("plant.v_e", "pd.v_e")),
+            "hub": (("plant.theta", "pd.theta"), ("plant.theta_dot", "pd.theta_dot"))}
 
 
-def build(pc: str, **values) -> System:
-    name = f"flexlink-{'pc' if pc == 'on' else 'nopc'}"
-    system = System(name, step=1e-3, stop=20.0, scenario=name,
-                    description="Flexible link under noncollocated tip PD, PO/PC " + pc)
+def build(name: str, pc: str, controller: str, **values) -> System:
+    """The loop source -> PD -> [two-port] -> plant; ``pc`` is ``on``, ``off`` or ``none``
+    (no two-port); ``controller`` is ``tip`` or ``hub``."""
+    text = {"tip": "noncollocated tip PD", "hub": "collocated hub PD"}[controller]
+    system = System(name, step=1e-3, stop=20.0, scenario=name, description=(
+        f"Flexible link under {text}, " + ("no two-port" if pc == "none" else f"PO/PC {pc}")))
     x_d0 = SineTrajectory(values["amplitude"], values["omega"]).position(0.0)
-    E0 = TipPD(values["Kp"], values["Kd"]).initial_energy(x_d0, 0.0)  # the tip starts at 0
     system.add("plant", "FlexibleLinkPlant",
                {**{n: values[n] for n, *_ in LINK}, "max_tip": values["max_tip"]})
     system.add("source", "SineTrajectory", {"amplitude": values["amplitude"],
                                             "omega": values["omega"]})
-    system.add("pd", "TipPDController", {"Kp": values["Kp"], "Kd": values["Kd"]})
+    if controller == "tip":
+        pd = TipPD(values["Kp"], values["Kd"])
+        system.add("pd", "TipPDController", {"Kp": values["Kp"], "Kd": values["Kd"]})
+    else:
+        pd = HubPD(values["Kp_hub"], values["Kd_hub"], values["L"])
+        system.add("pd", "HubPDController", {"Kp": values["Kp_hub"], "Kd": values["Kd_hub"],
+                                             "L": values["L"]})
+    E0 = pd.initial_energy(x_d0, 0.0)  # the link starts at rest at 0
+    for a, b in (("source.x_d", "pd.x_d"), ("source.v_d", "pd.v_d")) + FEEDBACK[controller]:
+        system.connect(a, b)
+    if pc == "none":
+        system.connect("pd.tau", "plant.tau")
+        system.connect("pd.tau", "source.f_fb")
+        return system
     system.add("twoport", "PassivityTwoPort", {"E0": E0, "pc": pc})
     system.bind_step("twoport.dT")
-    for a, b in (("source.x_d", "pd.x_d"), ("source.v_d", "pd.v_d"), ("plant.y", "pd.y"),
-                 ("plant.v_e", "pd.v_e"), ("pd.tau", "twoport.f_left_in"),
-                 ("pd.tau", "twoport.f_right_in"), ("source.v_d", "twoport.v_left"),
-                 ("plant.v_a", "twoport.v_right"), ("twoport.f_right", "plant.tau"),
-                 ("twoport.f_left", "source.f_fb")):
+    for a, b in (("pd.tau", "twoport.f_left_in"), ("pd.tau", "twoport.f_right_in"),
+                 ("source.v_d", "twoport.v_left"), ("plant.v_a", "twoport.v_right"),
+                 ("twoport.f_right", "plant.tau"), ("twoport.f_left", "source.f_fb")):
         system.connect(a, b)
     return system
-
-
-def window(results: Results, name: str, start: float, stop: float) -> np.ndarray:
-    t = results.time
-    return np.abs(results[name][(t >= start - 1e-12) & (t <= stop + 1e-12)])
 
 
 def summarize(system: System, results: Results) -> dict:
     t_end = float(results.time[-1])
     samples = max(len(results.time) - 1, 1)
+    tip_error = np.abs(results["source.x_d"] - results["plant.y"])
+    t = results.time
+    figures = {
+        "max_err_first_5s": float(tip_error[t <= 5.0 + 1e-12].max()),
+        "max_err_last_5s": float(tip_error[t >= t_end - 5.0 - 1e-12].max()),
+        "recorded_until_s": t_end,
+    }
+    if "twoport" not in system.components:
+        return {**figures, "max_abs_torque": float(np.abs(results["pd.tau"]).max())}
     return {
+        **figures,
         "min_po": float(results["twoport.E_observed"].min()),
         "min_po_after_pc": float(results["twoport.E_after_pc"].min()),
         "final_po": float(results["twoport.E_observed"][-1]),
-        "max_err_first_5s": float(window(results, "pd.error", 0.0, 5.0).max()),
-        "max_err_last_5s": float(window(results, "pd.error", t_end - 5.0, t_end).max()),
         "pc_left_energy": float(results["twoport.dissipated_left"][-1]),
         "pc_right_energy": float(results["twoport.dissipated_right"][-1]),
         "pc_active_fraction": {
             "left": float(np.count_nonzero(results["twoport.alpha_left"][1:] > 0) / samples),
             "right": float(np.count_nonzero(results["twoport.alpha_right"][1:] > 0) / samples)},
         "max_abs_torque": float(np.abs(results["twoport.f_right"]).max()),
-        "recorded_until_s": t_end,
     }
 
 
@@ -91,23 +121,22 @@ def plot(system: System, results: Results, out: Path) -> List[Path]:
     import matplotlib.pyplot as plt
 
     t = results.time
-    fig, axes = plt.subplots(4, 1, figsize=(7, 10), sharex=True)
+    twoport = "twoport" in system.components
+    fig, axes = plt.subplots(4 if twoport else 2, 1, figsize=(7, 10 if twoport else 5),
+                             sharex=True)
     axes[0].plot(t, results["source.x_d"], "--", label="desired x_d")
     axes[0].plot(t, results["plant.y"], label="tip y")
     axes[0].set_ylabel("tip [m]")
     axes[1].plot(t, results["pd.tau"], label="PD tau")
-    axes[1].plot(t, results["twoport.f_right"], label="applied (after right PC)")
+    axes[-1].set_xlabel("time [s]")
+    if twoport:
+        axes[1].plot(t, results["twoport.f_right"], label="applied (after right PC)")
+        plot_two_port(axes[2:], t, results)
     axes[1].set_ylabel("torque [N m]")
-    axes[2].plot(t, results["twoport.E_observed"], label="PO (network)")
-    axes[2].plot(t, results["twoport.E_after_pc"], label="PO after PC")
-    axes[2].set_ylabel("energy [N m^2]")
-    axes[3].plot(t, results["twoport.alpha_left"], label="alpha1 (left)")
-    axes[3].plot(t, results["twoport.alpha_right"], label="alpha2 (right)")
-    axes[3].set_ylabel("PC [N s]")
-    axes[3].set_xlabel("time [s]")
     for ax in axes:
         ax.legend(loc="best", fontsize=8)
-    fig.suptitle(f"{system.name}: tip, torque, passivity observer, PCs (cf. figs. 10-11)")
+    fig.suptitle(f"{system.name}: tip, torque" + (", passivity observer, PCs (cf. figs. "
+                                                   "10-11)" if twoport else ""))
     fig.tight_layout()
     path = Path(out) / "flexlink.png"
     fig.savefig(path, dpi=110)
@@ -115,9 +144,26 @@ def plot(system: System, results: Results, out: Path) -> List[Path]:
     return [path]
 
 
-register(Scenario("flexlink-nopc", "Flexible link, noncollocated tip PD (Kp 30, Kd 8) without "
-                  "PC: unstable, the PO drifts negative; the run stops when the tip diverges",
-                  lambda **v: build("off", **v), summarize, plot, DESIGN))
-register(Scenario("flexlink-pc", "Flexible link, noncollocated tip PD with the PO/PC two-port "
-                  "(fig. 9): stable tracking, the PCs dissipate just the generated energy",
-                  lambda **v: build("on", **v), summarize, plot, DESIGN))
+def plot_two_port(axes, t, results: Results) -> None:
+    """The observer and the PCs' dampings on two axes."""
+    axes[0].plot(t, results["twoport.E_observed"], label="PO (network)")
+    axes[0].plot(t, results["twoport.E_after_pc"], label="PO after PC")
+    axes[0].set_ylabel("energy [N m^2]")
+    axes[1].plot(t, results["twoport.alpha_left"], label="alpha1 (left)")
+    axes[1].plot(t, results["twoport.alpha_right"], label="alpha2 (right)")
+    axes[1].set_ylabel("PC [N s]")
+
+
+VARIANTS = (
+    ("flexlink-nopc", "off", "tip", "Flexible link, noncollocated tip PD (Kp 30, Kd 8) without "
+     "PC: unstable, the PO drifts negative; the run stops when the tip diverges"),
+    ("flexlink-pc", "on", "tip", "Flexible link, noncollocated tip PD with the PO/PC two-port "
+     "(fig. 9): stable tracking, the PCs dissipate just the generated energy"),
+    ("flexlink-direct", "none", "tip", "Flexible link, tip PD driving the plant directly (the "
+     "two-port removed): runs exactly as flexlink-nopc"),
+    ("flexlink-hubpd", "on", "hub", "Flexible link, the tip PD replaced by the collocated hub "
+     "PD, PO/PC two-port kept: passive, the PO stays >= 0 and the PCs stay idle"),
+)
+for _name, _pc, _controller, _text in VARIANTS:
+    register(Scenario(_name, _text, partial(build, _name, _pc, _controller), summarize, plot,
+                      COMMON + (HUB_GAINS if _controller == "hub" else TIP_GAINS)))

@@ -62,6 +62,20 @@ def test_tip_pd_and_its_errors(open_fmu, paths):
         pd.expect_discarded_step()
 
 
+def test_hub_pd_and_its_errors(open_fmu, paths):
+    with open_fmu(paths["HubPDController"]) as pd:
+        pd.set({"Kp": 36.0, "Kd": 9.0, "L": 1.2})
+        pd.initialize()
+        pd.set({"x_d": 0.12, "v_d": 0.3, "theta": 0.05, "theta_dot": -0.1})
+        assert pd.value("tau") == pytest.approx(36 * 0.05 + 9 * 0.35, rel=1e-14)
+        assert pd.value("error") == pytest.approx(0.05, rel=1e-14)
+    with open_fmu(paths["HubPDController"]) as pd:
+        pd.set({"L": 0.0})
+        pd.initialize()
+        assert any("parameter L = 0.0 is out of range: allowed [1e-06, inf] m" in m for m in pd.errors())
+        pd.expect_discarded_step()
+
+
 def test_two_port_observer_and_controller(open_fmu, paths):
     """A two-port that generates energy at its left port (tau with v_d) is held at zero
     energy by the left PC; the observer alone goes negative."""

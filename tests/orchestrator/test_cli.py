@@ -67,7 +67,7 @@ def test_bad_set_and_bad_stop_exit_2_with_the_valid_names(package_fmus, capsys):
     assert main(["run", "surface-probe", "--stop", "1.0005", "--quiet"]) == 2
     assert "not a multiple of the step" in capsys.readouterr().err
     assert main(["run", "no-such-scenario"]) == 2
-    assert "valid scenarios: flexlink-nopc, flexlink-pc, force-case1a" in capsys.readouterr().err
+    assert "valid scenarios: flexlink-direct, flexlink-hubpd, flexlink-nopc" in capsys.readouterr().err
 
 
 def test_export_then_run_ssp_gives_the_same_results(package_fmus, tmp_path):

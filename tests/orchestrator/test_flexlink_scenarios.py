@@ -46,6 +46,30 @@ def test_with_pc_the_loop_is_passive_and_tracks(package_fmus, Kd, right_fraction
     assert dissipated == pytest.approx(-summary["min_po"], rel=0.1)
 
 
+def test_removing_the_two_port_with_pcs_off_changes_nothing(package_fmus):
+    """flexlink-direct (tip PD wired straight to the plant and the source) runs exactly as
+    flexlink-nopc (the same loop through the two-port with its PCs off), to the bit."""
+    runs = {}
+    for name in ("flexlink-direct", "flexlink-nopc"):
+        system = get(name).system().resolve()
+        with pytest.raises(SimulationError) as failure:
+            Master(system).run()
+        runs[name] = failure.value.results
+    direct, through = runs["flexlink-direct"], runs["flexlink-nopc"]
+    assert "twoport.E_observed" not in direct.names
+    assert len(direct.time) == len(through.time) > 1000
+    for name in direct.names:
+        assert np.array_equal(direct[name], through[name]), name
+
+
+def test_the_collocated_hub_pd_is_passive_and_leaves_the_pcs_idle(package_fmus):
+    summary, error = run("flexlink-hubpd")
+    assert error is None and summary["recorded_until_s"] == pytest.approx(20.0)
+    assert summary["min_po"] >= 0.0  # the observer never sees generated energy
+    assert summary["pc_left_energy"] == 0.0 and summary["pc_right_energy"] == 0.0
+    assert summary["max_err_last_5s"] < 0.01  # the tip follows 0.1 sin(t) within 1 cm
+
+
 @pytest.mark.parametrize("Je", [0.2787, 0.0027])
 def test_analysis_predicts_instability_and_the_fmu_matches_the_model(package_fmus, tmp_path,
                                                                     Je):

@@ -121,3 +121,26 @@ def test_five_bar_naive_cubic_diverges_and_the_run_reports_it(package_fmus, tmp_
     assert caught.value.component == "id"
     assert caught.value.time == pytest.approx(0.397, abs=0.005)  # the cubic reaches Ld
     assert "violates the consistency condition" in str(caught.value)
+
+
+def test_the_five_bar_swaps_in_for_the_2rpr_with_its_own_trajectory(package_fmus):
+    """ider-fivebar is ider-2rpr with the plant and the inverse dynamics switched to the
+    five-bar (their ``mechanism`` parameter and data) and the five-bar's task trajectory:
+    the same FMUs and wiring, the actuator connections of each mechanism."""
+    two_rpr, five_bar = get("ider-2rpr").system(), get("ider-fivebar").system()
+    for system in (two_rpr, five_bar):
+        assert {n: c.fmu for n, c in system.components.items()} == {
+            "plant": "ClosedChainPlant", "trajectory": "LineTrajectory",
+            "id": "SingularityRobustID"}
+    assert two_rpr.components["plant"].parameters["mechanism"] == "2rpr"
+    assert five_bar.components["plant"].parameters["mechanism"] == "fivebar"
+    assert five_bar.components["id"].parameters["mechanism"] == "fivebar"
+
+    def actuators(system):
+        return {c.destination.split(".")[1] for c in system.connections
+                if c.destination.startswith("plant.")}
+    assert actuators(two_rpr) == {"T1", "F1", "F2", "T1_dot", "F1_dot", "F2_dot"}
+    assert actuators(five_bar) == {"T1", "T2", "T1_dot", "T2_dot"}
+    path = {name: [system.components["trajectory"].parameters[f"x_start[{i}]"]
+                   for i in (1, 2)] for name, system in (("2rpr", two_rpr), ("5", five_bar))}
+    assert path["2rpr"] != path["5"]  # each mechanism has its own task

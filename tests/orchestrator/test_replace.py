@@ -32,6 +32,31 @@ def test_a_mismatching_swap_lists_every_mismatch(package_fmus):
     assert system.components["pd"].fmu == "TipPDController"  # unchanged
 
 
+def test_the_hub_pd_cannot_drop_in_for_the_tip_pd(package_fmus):
+    """The collocated PD measures the hub, not the tip: swapping it in without rewiring is
+    refused (flexlink-hubpd is the rewired system)."""
+    with pytest.raises(ConfigurationError) as caught:
+        get("flexlink-pc").system().replace("pd", "HubPDController")
+    message = str(caught.value)
+    for line in ("y: missing (input used by the system)",
+                 "v_e: missing (input used by the system)", "Kp: unit N.m/rad, was N",
+                 "Kd: unit N.m.s/rad, was N.s"):
+        assert line in message
+
+
+def test_a_component_can_be_swapped_for_its_fmi3_build(package_fmus):
+    """One system mixing FMI 2.0 and FMI 3.0 FMUs gives the same results."""
+    from orchestrator.fmu_build import ensure_fmus
+    plant3 = ensure_fmus(["FlexibleLinkPlant"], fmi_version=3)["FlexibleLinkPlant"]
+    system = get("flexlink-pc").system()
+    system.stop = 0.5
+    original = Master(system.resolve()).run()
+    system.replace("plant", str(plant3))
+    assert system.resolve().interfaces["plant"].fmi_version == "3.0"
+    assert system.interfaces["pd"].fmi_version == "2.0"
+    assert np.array_equal(Master(system).run().data, original.data)
+
+
 def test_causality_and_unit_mismatches_are_refused(package_fmus, sampler_fmu, plain_gain_fmu):
     system = get("flexlink-pc").system()
     with pytest.raises(ConfigurationError, match="x_d: is input, the system uses a output"):
