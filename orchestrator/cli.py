@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import sys
 from pathlib import Path
 from typing import List, Optional
@@ -238,6 +239,21 @@ def cmd_export_ssp(args) -> int:
     return 0
 
 
+def cmd_export_container(args) -> int:
+    import tempfile
+    from .container import build_container
+    _, system = _scenario_system(args.scenario, args)
+    target = Path(args.file)
+    if target.suffix != ".fmu":
+        raise ConfigurationError(f"the container file {target} must end in .fmu")
+    with tempfile.TemporaryDirectory(prefix="mcosim-container-") as folder:
+        built = build_container(system, folder, name=target.stem)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.move(str(built), target)
+    print(f"wrote {target}")
+    return 0
+
+
 def cmd_run_ssp(args) -> int:
     from .scenarios import SCENARIOS
     from .ssp import open_ssp
@@ -323,6 +339,12 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("file", metavar="FILE.ssp")
     _add_run_options(p, with_out=False)
     p.set_defaults(func=cmd_export_ssp)
+    p = sub.add_parser("export-container", help="pack a scenario's FMUs into one FMU "
+                                                "Container (fmucontainer; Jacobi, one step)")
+    p.add_argument("scenario", metavar="SCENARIO")
+    p.add_argument("file", metavar="FILE.fmu")
+    _add_run_options(p, with_out=False)
+    p.set_defaults(func=cmd_export_container)
     p = sub.add_parser("run-ssp", help="run an SSP file: results.csv, summary.json, plots")
     p.add_argument("file", metavar="FILE.ssp")
     _add_run_options(p)

@@ -13,7 +13,10 @@ For a scenario the system is built (optionally shortened), exported with
 * **ecos-cli**: the ``ecos simulate`` command line (a non-Python host: it runs with
   :func:`~orchestrator.external_env.merged_environment`), its CSV output parsed; a log
   that reports an error (e.g. an FMU that failed to instantiate) or a CSV with missing
-  rows is a failure even when ``ecos`` exits 0.
+  rows is a failure even when ``ecos`` exits 0;
+* **fmucontainer**: the scenario's FMUs packed into one FMU Container by
+  fmu-manipulation-toolbox (:mod:`orchestrator.container`, from its CSV description, not
+  the SSP) and run by fmpy's ``simulate_fmu``.
 
 Master algorithms (read from the tools' sources: ``fmpy/ssp/simulation.py`` of FMPy 0.3.x,
 ``src/ecos/simulation.cpp`` and ``algorithm/fixed_step_algorithm.cpp`` of ecos 0.7):
@@ -40,7 +43,10 @@ an output jumps at an instant (the trajectory's acceleration at the end of the m
 where a system amplifies rounding (the open-loop closed chain near its singularity, the
 PC's ``alpha`` that divides by a squared velocity), that alone shows.
 
-So the matching algorithm of ours is **Jacobi** for all three. The differences against our
+The container's default (parallel) mode is **Jacobi** as well, with initial propagation
+and no refresh; its rows are ``t = n h``.
+
+So the matching algorithm of ours is **Jacobi** for all four. The differences against our
 plain Jacobi run are the tools' conventions: fmpy's zero inputs at the first step, ecos's
 refreshed feedthrough outputs, and the time keeping. (ecos's refresh also changes the
 coupling of an FMU whose step depends on whether its outputs were read between
@@ -68,9 +74,8 @@ follow the step are fine: the SSD binding holds the value for our step, and ever
 runs at that step.
 
 ecos groups SSD parameter bindings by the *name* of their ``ssv:ParameterSet`` and applies
-one named set at initialisation; our SSD names each component's set after the component,
-so ecos runs get a copy of the archive with every set named :data:`ECOS_PARAMETER_SET`
-(:func:`write_ecos_ssp`).
+one named set at initialisation: our SSD gives every component's set the one name
+:data:`~orchestrator.ssp.PARAMETER_SET`, which the ecos runs select.
 """
 from __future__ import annotations
 
@@ -97,10 +102,10 @@ import numpy as np
 from .errors import ConfigurationError, SimulationError
 from .master import Master, step_count
 from .recorder import Results
+from .ssp import PARAMETER_SET
 from .system import System, split_port
 
-TOOLS = ("fmpy", "ecospy", "ecos-cli")
-ECOS_PARAMETER_SET = "mcosim"
+TOOLS = ("fmpy", "ecospy", "ecos-cli", "fmucontainer")
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 COLUMNS = ("scenario", "tool", "algorithm", "status", "compared_with", "max_relative_difference",
            "worst_variable", "with_tool_conventions", "vs_gauss_seidel", "rows", "alignment",
@@ -120,11 +125,14 @@ ALGORITHMS = {
     "ecos": "Jacobi: every FMU (in parallel) steps on the outputs of the previous "
             "communication point; initial outputs propagated; after the exchange inputs are "
             "set and outputs re-read, so recorded feedthrough outputs use the current inputs",
+    "fmucontainer": "Jacobi (parallel mode): every embedded FMU steps on the values exchanged "
+                    "at the previous communication point; initial outputs propagated",
 }
 ALIGNMENT = {
     "fmpy": "fmpy's row labelled t = n h holds the values at (n+1) h; no row at t = 0",
     "ecospy": "row after the n-th step is t = n h (read with get_real); row 0 after init",
     "ecos-cli": "CSV row with iterations = n is t = n h; row 0 after init",
+    "fmucontainer": "simulate_fmu's row n (output interval h) is t = n h; row 0 after init",
 }
 
 
@@ -425,28 +433,6 @@ def _read_ssd_bytes(ssp_path) -> bytes:
         return archive.read("SystemStructure.ssd")
 
 
-def write_ecos_ssp(source, destination, name: str = ECOS_PARAMETER_SET) -> Path:
-    """Copy the archive ``source`` to ``destination`` with every ``ssv:ParameterSet`` of the
-    SSD named ``name``, so that ecos's ``init(parameter_set=name)`` (``ecos simulate
-    --parameterSet name``) applies the bindings of every component."""
-    from lxml import etree
-
-    from .ssp import SAFE_PARSER
-
-    destination = Path(destination)
-    with zipfile.ZipFile(source) as zin, zipfile.ZipFile(destination, "w",
-                                                         zipfile.ZIP_DEFLATED) as zout:
-        for info in zin.infolist():
-            data = zin.read(info.filename)
-            if info.filename == "SystemStructure.ssd":
-                root = etree.fromstring(data, SAFE_PARSER)
-                for pset in root.iter(f"{{{SSV}}}ParameterSet"):
-                    pset.set("name", name)
-                data = etree.tostring(root, xml_declaration=True, encoding="UTF-8")
-            zout.writestr(info, data)
-    return destination
-
-
 def fmpy_parameter_set(ssp_path, starts: Optional[Mapping[str, object]] = None):
     """The SSD's inline ``ParameterBindings`` of every component as one fmpy
     ``ParameterSet`` (names ``component.variable``) for ``simulate_ssp(parameter_set=...)``.
@@ -567,8 +553,8 @@ def _outputs(system: System) -> List[str]:
             for p in i.ports.values() if p.causality == "output" and p.type == "Real"]
 
 
-def run_ecospy(ssp_path, system: System, parameter_set: str = ECOS_PARAMETER_SET) -> Series:
-    """ecos through its Python API on ``ssp_path`` (an archive from :func:`write_ecos_ssp`)."""
+def run_ecospy(ssp_path, system: System, parameter_set: str = PARAMETER_SET) -> Series:
+    """ecos through its Python API on ``ssp_path`` (an archive from our SSP export)."""
     ecospy = import_ecospy()
     ecospy.EcosLib.set_log_level("warn")
     h, n_steps = system.step, step_count(system.stop, system.step)
@@ -666,7 +652,7 @@ ECOS_FAILURE = re.compile(
     re.IGNORECASE)
 
 
-def run_ecos_cli(ssp_path, system: System, folder, parameter_set: str = ECOS_PARAMETER_SET,
+def run_ecos_cli(ssp_path, system: System, folder, parameter_set: str = PARAMETER_SET,
                  timeout: float = 1800.0) -> Series:
     """``ecos simulate`` on ``ssp_path`` in ``folder``; parses the ``<stem>.csv`` it writes.
 
@@ -912,7 +898,6 @@ def crosscheck_scenario(name: str, stop: Optional[float] = None,
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)
         ssp_path = write_ssp(system, folder / f"{name}.ssp")
-        ecos_path = None
         conventions: Dict[str, object] = {}
 
         def with_conventions(family):
@@ -927,6 +912,9 @@ def crosscheck_scenario(name: str, stop: Optional[float] = None,
             return conventions[family]
 
         for tool in tools:
+            if tool == "fmucontainer":
+                rows.append(_container_row(name, system, jacobi, seidel, folder, base_note))
+                continue
             family = "ecos" if tool.startswith("ecos") else tool
             reasons = limitations(system, "fmpy" if tool == "fmpy" else "ecos")
             if reasons:
@@ -944,12 +932,10 @@ def crosscheck_scenario(name: str, stop: Optional[float] = None,
                         notes.append("String parameters equal to the FMU's start value left "
                                      "out of fmpy's parameter set: " + ", ".join(skipped))
                 else:
-                    if ecos_path is None:
-                        ecos_path = write_ecos_ssp(ssp_path, folder / f"{name}-ecos.ssp")
                     if tool == "ecospy":
-                        series = run_ecospy(ecos_path, system)
+                        series = run_ecospy(ssp_path, system)
                     else:
-                        series = run_ecos_cli(ecos_path, system, folder)
+                        series = run_ecos_cli(ssp_path, system, folder)
             except ToolUnavailable as error:
                 rows.append(_row(name, tool, ALGORITHMS[family], "", f"not run: {error}",
                                  status="not run"))
@@ -974,6 +960,29 @@ def crosscheck_scenario(name: str, stop: Optional[float] = None,
             rows.append(_tool_row(name, tool, family, series, jacobi, seidel, emulated, notes,
                                   system, with_conventions("time")))
     return rows
+
+
+def _container_row(name: str, system: System, jacobi: Series, seidel: Series, folder,
+                   note: str) -> dict:
+    """The fmucontainer row: the container run by fmpy against our Jacobi run."""
+    from .container import build_container, run_container
+
+    algorithm = ALGORITHMS["fmucontainer"]
+    reasons = limitations(system, "fmucontainer")
+    if reasons:
+        return _row(name, "fmucontainer", algorithm, "", "not run: " + "; ".join(reasons),
+                    status="not run")
+    try:
+        path = build_container(system, Path(folder) / "container")
+        series = Series.from_results(run_container(path, system))
+    except (ConfigurationError, SimulationError) as error:
+        return _row(name, "fmucontainer", algorithm, "", str(error), status="failed")
+    plain, gs = compare(jacobi, series), compare(seidel, series)
+    return _row(name, "fmucontainer", algorithm, "mcosim jacobi",
+                note + f"; vs our Gauss-Seidel the worst is {gs.variable}",
+                max_relative_difference=plain.relative, worst_variable=plain.variable,
+                with_tool_conventions=plain.relative, vs_gauss_seidel=gs.relative,
+                rows=plain.rows, alignment=ALIGNMENT["fmucontainer"])
 
 
 def crosscheck(names: Optional[Sequence[str]] = None, out=None,
