@@ -3,7 +3,9 @@
 The archive holds ``SystemStructure.ssd`` and every FMU under ``resources/``. The SSD
 declares, per component, all connectors with their units, the component's parameter
 values as an inline ``ssv:ParameterSet`` binding (system-level parameters already fanned
-out, so every SSP tool sees the values we run with), the connections, the default
+out, so every SSP tool sees the values we run with; every component's set has the one
+name :data:`PARAMETER_SET`, so that a tool that applies one named set, as ecos does with
+``--parameterSet mcosim``, applies them all), the connections, the default
 experiment, and the SSD ``Units``. What SSP 1.0 has no element for (the communication
 step, the master algorithm, per-component step multiples, the parameters that follow the
 step, the system-level parameters with their targets, the scenario name and its design
@@ -32,6 +34,7 @@ from .system import System, SystemParameter, split_port
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+PARAMETER_SET = "mcosim"
 MCOSIM = "https://manipulator-cosim.invalid/ssp-annotation/1"
 ANNOTATION_TYPE = "org.manipulator-cosim.system"
 NS = {"ssd": SSD, "ssc": SSC, "ssv": SSV, "mc": MCOSIM}
@@ -44,7 +47,7 @@ def _q(ns: str, tag: str) -> str:
 
 
 def _unit_exponents(unit: str) -> dict:
-    from fmus.slave import UNIT_EXPONENTS
+    from fmus.block import UNIT_EXPONENTS
     return UNIT_EXPONENTS.get(unit, {})
 
 
@@ -80,7 +83,8 @@ def system_to_ssd(system: System, sources: dict) -> etree._Element:
             bindings = etree.SubElement(comp_el, _q("ssd", "ParameterBindings"))
             binding = etree.SubElement(bindings, _q("ssd", "ParameterBinding"))
             holder = etree.SubElement(binding, _q("ssd", "ParameterValues"))
-            pset = etree.SubElement(holder, _q("ssv", "ParameterSet"), version="1.0", name=name)
+            pset = etree.SubElement(holder, _q("ssv", "ParameterSet"), version="1.0",
+                                    name=PARAMETER_SET)
             params = etree.SubElement(pset, _q("ssv", "Parameters"))
             for pname, value in values[name].items():
                 port = interface.ports[pname]

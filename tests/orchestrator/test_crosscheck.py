@@ -12,6 +12,7 @@ import shlex
 import subprocess
 import sys
 import sysconfig
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +22,7 @@ from orchestrator import crosscheck as xc
 from orchestrator.errors import ConfigurationError, SimulationError
 from orchestrator.external_env import external_environment, merged_environment, shell_lines
 from orchestrator.scenarios import get
-from orchestrator.ssp import write_ssp
+from orchestrator.ssp import PARAMETER_SET, write_ssp
 
 TOL = 1e-9
 STOPS = {"surface-probe": None, "flexlink-pc": 1.0, "ider-2rpr": 0.05}
@@ -47,7 +48,6 @@ class Runs:
         self.system.resolve()
         self.folder = folder
         self.ssp = write_ssp(self.system, folder / f"{name}.ssp")
-        self.ecos_ssp = xc.write_ecos_ssp(self.ssp, folder / f"{name}-ecos.ssp")
         self._cache = {}
 
     def __getattr__(self, key):
@@ -61,8 +61,8 @@ class Runs:
                 "fmpy_conventions": lambda: xc.run_ours(s, "jacobi", xc.FmpyConventionsMaster),
                 "ecos_conventions": lambda: xc.run_ours(s, "jacobi", xc.EcosConventionsMaster),
                 "fmpy": lambda: xc.run_fmpy(self.ssp, s),
-                "ecospy": lambda: xc.run_ecospy(self.ecos_ssp, s),
-                "ecos_cli": lambda: xc.run_ecos_cli(self.ecos_ssp, s, self.folder),
+                "ecospy": lambda: xc.run_ecospy(self.ssp, s),
+                "ecos_cli": lambda: xc.run_ecos_cli(self.ssp, s, self.folder),
             }
             if key not in recipes:
                 raise AttributeError(key)
@@ -212,11 +212,14 @@ def test_ecos_command_line_agrees_within_its_print_resolution(runs, name):
     assert api.relative == 0.0, api
 
 
-def test_ecos_needs_one_parameter_set_name(runs):
-    """Our SSD names each component's ParameterSet after the component; ecos applies one
-    named set, so the exported file needs write_ecos_ssp to apply every binding."""
+def test_ecos_applies_the_one_named_parameter_set_and_a_wrong_name_is_caught(runs):
+    """ecos applies one named ParameterSet; our SSD gives every component's set that name.
+    Selecting another name leaves the bindings unapplied, which the run reports."""
     _ecos_or_skip()
     r = runs("surface-probe")
+    with zipfile.ZipFile(r.ssp) as archive:
+        ssd = archive.read("SystemStructure.ssd").decode()
+    assert ssd.count(f'name="{PARAMETER_SET}"') == len(r.system.components)
     with pytest.raises(xc.ToolFailed, match="did not apply the parameter set: trajectory"):
         xc.run_ecospy(r.ssp, r.system, parameter_set="surface")
 
@@ -226,9 +229,9 @@ def test_ecos_command_line_without_the_environment_crashes(runs, tmp_path):
     r = runs("surface-probe")
     env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONPATH")}
     env["LD_LIBRARY_PATH"] = external_environment().get("LD_LIBRARY_PATH", "")
-    proc = subprocess.run([str(xc.ecos_executable()), "simulate", "--path", str(r.ecos_ssp),
+    proc = subprocess.run([str(xc.ecos_executable()), "simulate", "--path", str(r.ssp),
                            "--stepSize", "0.001", "--stopTime", "0.0105", "--parameterSet",
-                           xc.ECOS_PARAMETER_SET], cwd=tmp_path, env=env,
+                           PARAMETER_SET], cwd=tmp_path, env=env,
                           capture_output=True, text=True, timeout=120)
     # Here a segmentation fault (-11): the FMU library finds no libpython in the process.
     assert proc.returncode != 0 or "Wrote CSV" not in proc.stdout + proc.stderr
@@ -247,7 +250,7 @@ def test_an_ecos_log_with_a_failed_instantiation_fails_despite_exit_0(runs, tmp_
     fake.chmod(0o755)
     monkeypatch.setattr(xc, "ecos_executable", lambda: fake)
     with pytest.raises(xc.ToolFailed, match="exited 0 but its log reports a failure"):
-        xc.run_ecos_cli(r.ecos_ssp, r.system, tmp_path)
+        xc.run_ecos_cli(r.ssp, r.system, tmp_path)
 
 
 # ---------------------------------------------------------------- the table
@@ -269,6 +272,8 @@ def test_crosscheck_writes_the_table(package_fmus, tmp_path):
         assert row["status"] in ("ok", "not run")
         if row["status"] == "ok":
             assert row["with_tool_conventions"] <= TOL
+    container = by["surface-probe", "fmucontainer"]
+    assert container["status"] == "ok" and container["max_relative_difference"] == 0.0
     for tool in xc.TOOLS:  # the controller steps every 10 base steps: not plain SSP 1.0
         assert by["force-case1a", tool]["status"] == "not run"
         assert "multi-rate" in by["force-case1a", tool]["notes"]
