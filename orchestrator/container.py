@@ -99,16 +99,22 @@ def build_container(system: System, folder, name: str = "container") -> Path:
 
 
 def run_container(path, system: System) -> Results:
-    """Run the container ``path`` of ``system`` with fmpy at the system's step and stop."""
+    """Run the container ``path`` of ``system`` with fmpy at the system's step and stop
+    (the container's log is kept for the error message, not printed)."""
     from fmpy import simulate_fmu
 
     names = container_outputs(system)
+    messages: List[str] = []
+
+    def collect(environment, instance, status, category, message):
+        messages.append(message.decode("utf-8", "replace"))
+
     try:
         table = simulate_fmu(str(path), start_time=0.0, stop_time=system.stop,
                              step_size=system.step, output_interval=system.step,
-                             output=names)
+                             output=names, logger=collect)
     except Exception as error:
-        raise SimulationError("container", "fmpy simulate_fmu", None,
+        raise SimulationError("container", "fmpy simulate_fmu", None, messages[-5:],
                               detail=f"{type(error).__name__}: {error}") from None
     data = np.column_stack([np.asarray(table[n], dtype=float) for n in names])
     return Results(np.asarray(table["time"], dtype=float), names, data)

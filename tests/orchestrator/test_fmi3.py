@@ -52,3 +52,25 @@ def test_cli_builds_and_runs_fmi3(package_fmus, tmp_path, capsys):
     assert main(["run", "surface-probe", "--stop", "0.1", "--fmi-version", "3",
                  "--out", str(out3), "--quiet"]) == 0
     assert (out2 / "results.csv").read_bytes() == (out3 / "results.csv").read_bytes()
+
+
+def test_a_non_python_host_runs_the_fmi3_builds_like_the_fmi2_builds(package_fmus, tmp_path):
+    """The ecos command line (a C++ host, with the environment of mcosim external-env)
+    loads several FMI 3.0 FMUs into one process: each finds its own script (regression: a
+    script staged inside the shared ``fmus`` package was not found by the second FMU)."""
+    from orchestrator import crosscheck as xc
+    from orchestrator.ssp import write_ssp
+    try:
+        xc.ecos_executable()
+    except xc.ToolUnavailable as error:
+        pytest.skip(f"ecos cannot be used here: {error}")
+    series = {}
+    for version in (2, 3):
+        system = get("surface-probe").system()
+        system.fmi_version, system.stop = version, 0.3
+        path = write_ssp(system.resolve(), tmp_path / f"probe{version}.ssp")
+        series[version] = xc.run_ecos_cli(path, system, tmp_path)
+    two, three = series[2], series[3]
+    assert set(two.names) <= set(three.names)  # the FMI 3.0 CSV has the FMUs' time too
+    columns = [three.names.index(name) for name in two.names]
+    assert np.array_equal(three.data[:, columns], two.data)
