@@ -76,6 +76,15 @@ class _PathProfile:
             return float(self._local(self.duration)[0]), 0.0, 0.0, 0.0
         return tuple(float(value) for value in self._local(elapsed))
 
+    def position(self, t):
+        """The path coordinate ``s`` at time ``t`` alone (what :meth:`evaluate` returns
+        first, computed the same way)."""
+        elapsed = min(max(_real(t, "time t", "s") - self.start_time, 0.0), self.duration)
+        return float(self._local_position(elapsed))
+
+    def _local_position(self, elapsed):
+        return self._local(elapsed)[0]
+
 
 class CubicProfile(_PathProfile):
     """Rest-to-rest cubic ``s = 3 L tau^2 - 2 L tau^3``, ``tau = (t - t0) / T``.
@@ -184,9 +193,22 @@ class PolynomialProfile(_PathProfile):
                              f"must be 1 to {MAX_COEFFICIENTS} finite numbers")
         self.coefficients = c
         self._derivatives = [polynomial.polyder(c, order) for order in range(1, 4)]
+        # Plain floats, lowest order first, for Horner's rule on a scalar.
+        self._polynomials = [p.tolist() for p in (c, *self._derivatives)]
+
+    @staticmethod
+    def _horner(coefficients, x):
+        """``sum c_i x^i`` by Horner's rule, in numpy ``polyval``'s order of operations."""
+        value = coefficients[-1] + x * 0.0
+        for c in reversed(coefficients[:-1]):
+            value = c + value * x
+        return value
 
     def _local(self, elapsed):
-        return [polynomial.polyval(elapsed, c) for c in (self.coefficients, *self._derivatives)]
+        return [self._horner(p, elapsed) for p in self._polynomials]
+
+    def _local_position(self, elapsed):
+        return self._horner(self._polynomials[0], elapsed)
 
 
 class LineTrajectory:
@@ -223,9 +245,17 @@ class LineTrajectory:
 
         ``x_d = x_start + s u`` and ``v_d, a_d, j_d`` = ``s_dot u, s_ddot u, s_dddot u``.
         """
-        s, s_dot, s_ddot, s_dddot = self.profile.evaluate(t)
+        return self.along(self.profile.evaluate(t))
+
+    def along(self, path):
+        """``(x_d, v_d, a_d, j_d)`` for the path values ``(s, s_dot, s_ddot, s_dddot)``."""
+        s, s_dot, s_ddot, s_dddot = path
         u = self.direction
         return self.start + s * u, s_dot * u, s_ddot * u, s_dddot * u
+
+    def position(self, t):
+        """Desired position ``x_d = x_start + s(t) u`` alone."""
+        return self.start + self.profile.position(t) * self.direction
 
 
 class VirtualEnergyMeter:

@@ -93,6 +93,7 @@ parallel PC at each port according to that port's causality.  The one-port
 (e.g. a virtual environment with admittance causality).
 """
 
+import copy
 import math
 from dataclasses import dataclass
 
@@ -388,6 +389,12 @@ class TwoPortPassivity:
     def reset(self):
         """Back to the initial state (energies ``E0``, nothing dissipated)."""
         self._books.reset()
+
+    def copy(self) -> "TwoPortPassivity":
+        """An independent copy of the current state (to evaluate a sample tentatively)."""
+        twin = copy.copy(self)
+        twin._books = copy.copy(self._books)  # its state is immutable numbers
+        return twin
 
     def step(self, v_left, v_right, f_left_in, f_right_in):
         """Process one sample and return a :class:`TwoPortResult`.

@@ -43,6 +43,7 @@ the model-description details of their version.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from typing import Callable, Dict, Iterable, List, Optional, Sequence
 
 import numpy as np
@@ -91,9 +92,10 @@ class InvalidValue(ValueError):
     """A parameter or input value outside its allowed range."""
 
 
-def vector_names(name: str, size: int) -> List[str]:
+@lru_cache(maxsize=None)
+def vector_names(name: str, size: int) -> tuple:
     """FMI structured names of a vector: ``x[1] .. x[size]``."""
-    return [f"{name}[{i}]" for i in range(1, size + 1)]
+    return tuple(f"{name}[{i}]" for i in range(1, size + 1))
 
 
 class CosimBlock:
@@ -104,7 +106,7 @@ class CosimBlock:
     description = ""
     #: FMI call names used in messages; the adapters set their version's.
     FMI = "fmi"
-    GET_REAL = "GetReal"
+    GET_REAL, SET_REAL = "GetReal", "SetReal"
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -116,6 +118,9 @@ class CosimBlock:
         self._inputs: List[str] = []
         self._outputs: List[str] = []
         self._dependencies: Dict[str, tuple] = {}
+        # Real variables by value reference, for the batched get and set of the adapters.
+        self._real_getters: Dict[int, Callable] = {}
+        self._real_setters: Dict[int, Callable] = {}
         self._parameters_changed = True
         self._outputs_stale = True
         self.failure: Optional[str] = None
@@ -132,8 +137,9 @@ class CosimBlock:
 
     def declare_variable(self, name: str, kind: str, causality: str, variability: str,
                          description: str, unit: Optional[str], minimum, maximum,
-                         getter: Callable, setter: Optional[Callable]) -> None:
-        """Register one variable with the FMI library (implemented by the adapter).
+                         getter: Callable, setter: Optional[Callable]) -> int:
+        """Register one variable with the FMI library and return its value reference
+        (implemented by the adapter).
 
         ``kind`` is ``"real"``, ``"integer"`` or ``"string"``; ``causality`` and
         ``variability`` are FMI names (``"parameter"``, ``"fixed"``, ...).
@@ -165,8 +171,12 @@ class CosimBlock:
             self._choices[name] = tuple(choices)
         if kind == "real":
             self._units[name] = unit
-        self.declare_variable(name, kind, causality, variability, description, unit,
-                              minimum, maximum, getter, setter)
+        reference = self.declare_variable(name, kind, causality, variability, description,
+                                          unit, minimum, maximum, getter, setter)
+        if kind == "real":
+            self._real_getters[reference] = getter
+            if setter is not None:
+                self._real_setters[reference] = setter
         self._ranges[name] = (minimum, maximum)
 
     def parameter(self, name: str, start: float, unit: str, description: str,
@@ -239,7 +249,8 @@ class CosimBlock:
     # ------------------------------------------------------------------ value access
     def vector(self, name: str, size: int) -> np.ndarray:
         """The current values of ``name[1..size]`` as an array."""
-        return np.array([self.v[element] for element in vector_names(name, size)])
+        values = self.v
+        return np.array([values[element] for element in vector_names(name, size)])
 
     def set_vector(self, name: str, values) -> None:
         for element, value in zip(vector_names(name, len(values)), values):
@@ -254,8 +265,13 @@ class CosimBlock:
 
     def finite_input(self, name: str, size: Optional[int] = None):
         """An input (or input vector) value, refusing NaN and Inf with a named error."""
-        value = self.v[name] if size is None else self.vector(name, size)
-        if not np.all(np.isfinite(value)):
+        if size is None:
+            value = self.v[name]
+            if math.isfinite(value):
+                return value
+            raise InvalidValue(f"input {name} = {value} is not finite")
+        value = self.vector(name, size)
+        if not np.isfinite(value).all():
             raise InvalidValue(f"input {name} = {value} is not finite")
         return value
 
@@ -330,6 +346,34 @@ class CosimBlock:
         """Recompute the outputs before a get if a set made them stale."""
         if self._outputs_stale and self.failure is None:
             self._guarded(f"{self.FMI}{self.GET_REAL}", self._refresh)
+
+    def _get_reals(self, references) -> List[float]:
+        """The values of the real variables ``references`` (outputs brought up to date).
+
+        A reference that is no real variable of this FMU is a logged error (a Python
+        exception would make the FMI library destroy the instance); its value reads 0.
+        """
+        self._refresh_outputs_if_stale()
+        getters = self._real_getters
+        try:
+            return [float(getters[reference]()) for reference in references]
+        except KeyError:
+            bad = [r for r in references if r not in getters]
+            self._fail(f"{self.FMI}{self.GET_REAL}", InvalidValue(
+                f"value reference(s) {bad} are not real variables of this FMU"))
+            return [float(getters[r]()) if r in getters else 0.0 for r in references]
+
+    def _set_reals(self, references, values) -> None:
+        """Set the real parameters or inputs ``references``; anything else is a logged
+        error naming the value reference."""
+        setters = self._real_setters
+        for reference, value in zip(references, values):
+            setter = setters.get(reference)
+            if setter is None:
+                self._fail(f"{self.FMI}{self.SET_REAL}", InvalidValue(
+                    f"value reference {reference} is no real parameter or input of this FMU"))
+                return
+            setter(value)
 
     def _step(self, current_time: float, step_size: float) -> bool:
         """Advance one communication step; False (error logged) if it failed."""

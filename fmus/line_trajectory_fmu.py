@@ -66,8 +66,9 @@ class LineTrajectory(CosimSlave):
         self.meter = VirtualEnergyMeter(COORDINATES)
 
     def compute_outputs(self):
-        x_d, v_d, a_d, j_d = self.trajectory.evaluate(self.time)
-        s, s_dot, _, _ = self.trajectory.profile.evaluate(self.time)
+        path = self.trajectory.profile.evaluate(self.time)
+        x_d, v_d, a_d, j_d = self.trajectory.along(path)
+        s, s_dot = path[0], path[1]
         for name, value in (("x_d", x_d), ("v_d", v_d), ("a_d", a_d), ("j_d", j_d)):
             self.set_vector(name, value)
         self.v["s"], self.v["s_dot"] = float(s), float(s_dot)
@@ -75,6 +76,6 @@ class LineTrajectory(CosimSlave):
         self.v["virtual_energy"] = self.meter.energy
 
     def advance(self, t, h):
-        x_before = self.trajectory.evaluate(t)[0]
-        x_after = self.trajectory.evaluate(t + h)[0]
+        x_before = self.trajectory.position(t)
+        x_after = self.trajectory.position(t + h)
         self.meter.advance(self.finite_input("f_fb", COORDINATES), x_before, x_after)

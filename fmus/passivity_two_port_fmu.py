@@ -10,7 +10,6 @@ step with :meth:`orchestrator.system.System.bind_step`); a different step is an 
 the first ``fmi2DoStep``, the first moment an FMU learns its step. With ``pc = off`` only
 the observer runs (the efforts pass unchanged).
 """
-import copy
 
 from components.passivity import CASE_NUMBERS, TwoPortPassivity
 from fmus.slave import CosimSlave
@@ -64,7 +63,7 @@ class PassivityTwoPort(CosimSlave):
 
     def compute_outputs(self):
         # The current sample from the state after the previous one (pure in that state).
-        self.after = copy.deepcopy(self.before)
+        self.after = self.before.copy()
         inputs = [self.finite_input(name) for name in INPUTS]
         result = self.after.step(*inputs)
         on = self.v["pc"] == "on"

@@ -71,6 +71,7 @@ class CosimSlave(CosimBlock, Fmi2Slave):
         else:
             var = UnitReal(name, unit, minimum, maximum, **common)
         self.register_variable(var, nested=False)
+        return var.value_reference
 
     def log_error(self, message: str) -> None:
         self.log(message, Fmi2Status.error)
@@ -83,8 +84,10 @@ class CosimSlave(CosimBlock, Fmi2Slave):
         self._finish_initialization()
 
     def get_real(self, vrs):
-        self._refresh_outputs_if_stale()
-        return super().get_real(vrs)
+        return self._get_reals(vrs)
+
+    def set_real(self, vrs, values):
+        self._set_reals(vrs, values)
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         return self._step(current_time, step_size)

@@ -63,7 +63,7 @@ class CosimSlave3(CosimBlock, Fmi3Slave):
     """An FMI 3.0 manipulator-cosim FMU (see :mod:`fmus.block`)."""
 
     FMI = "fmi3"
-    GET_REAL = "GetFloat64"
+    GET_REAL, SET_REAL = "GetFloat64", "SetFloat64"
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -74,10 +74,11 @@ class CosimSlave3(CosimBlock, Fmi3Slave):
 
     def declare_fmi_variables(self) -> None:
         """The independent variable ``time``, which FMI 3.0 requires."""
-        self.register_variable(Float64("time", causality=Fmi3Causality.independent,
-                                       variability=Fmi3Variability.continuous, unit="s",
-                                       description="Simulation time",
-                                       getter=lambda: self.time), nested=False)
+        time = Float64("time", causality=Fmi3Causality.independent,
+                       variability=Fmi3Variability.continuous, unit="s",
+                       description="Simulation time", getter=lambda: self.time)
+        self.register_variable(time, nested=False)
+        self._real_getters[time.value_reference] = time.getter
         self._units["time"] = "s"
 
     def declare_variable(self, name, kind, causality, variability, description, unit,
@@ -93,6 +94,7 @@ class CosimSlave3(CosimBlock, Fmi3Slave):
         else:
             var = RangedFloat64(name, minimum, maximum, unit=unit, **common)
         self.register_variable(var, nested=False)
+        return var.value_reference
 
     def log_error(self, message: str) -> None:
         self.log(message, Fmi3Status.error)
@@ -102,8 +104,10 @@ class CosimSlave3(CosimBlock, Fmi3Slave):
         self._finish_initialization()
 
     def get_float64(self, vrs):
-        self._refresh_outputs_if_stale()
-        return super().get_float64(vrs)
+        return self._get_reals(vrs)
+
+    def set_float64(self, vrs, values):
+        self._set_reals(vrs, values)
 
     def do_step(self, current_time: float, step_size: float) -> Fmi3StepResult:
         ok = self._step(current_time, step_size)
