@@ -51,11 +51,13 @@ def step_count(stop: float, step: float) -> int:
 class Master:
     """Runs a resolved :class:`~orchestrator.system.System` (see the module docstring)."""
 
-    def __init__(self, system: System, record: Optional[Sequence[str]] = None):
+    def __init__(self, system: System, record: Optional[Sequence[str]] = None,
+                 every: int = 1, stream_to=None):
         if not system.interfaces:
             system.resolve()
         self.system = system
         self.record = record
+        self.every, self.stream_to = every, stream_to
         interfaces = system.interfaces
         self.names = list(system.components)
         connections = [(split_port(c.source), split_port(c.destination))
@@ -96,17 +98,22 @@ class Master:
                     f"{n!r} ({m} x {system.step} s)")
 
     # ------------------------------------------------------------------ running
+    def open_instance(self, name: str) -> FmuInstance:
+        """A new instance of component ``name`` (FMI 2.0 or 3.0 through fmpy)."""
+        return open_instance(name, self.system.interfaces[name])
+
     def run(self, progress: Optional[Callable[[int], None]] = None) -> Results:
         """Run to the stop time. ``progress(k)`` is called with the steps done so far."""
         system = self.system
         h = system.step
         y = np.zeros(len(self.output_names))
-        recorder = Recorder(self.output_names, self.n_steps, h, self.record)
+        recorder = Recorder(self.output_names, self.n_steps, h, self.record, self.every,
+                            self.stream_to)
         instances: Dict[str, FmuInstance] = {}
         started = None
         try:
             for n in self.names:
-                instances[n] = open_instance(n, system.interfaces[n])
+                instances[n] = self.open_instance(n)
             ins = {n: instances[n].transfer(self.inputs[n]) for n in self.names}
             outs = {n: instances[n].transfer(self.outputs[n]) for n in self.names}
             parameters = system.component_parameters()

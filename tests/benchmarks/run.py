@@ -1,0 +1,268 @@
+"""Benchmarks of manipulator-cosim: run with ``python tests/benchmarks/run.py [--quick]``.
+
+Not collected by pytest. Every figure is measured in this one run and printed with the
+ratio it feeds; ``--json FILE`` also writes them. Sections:
+
+1. **FMI floor and master overhead**: one batched ``fmi2SetReal`` + ``fmi2DoStep`` +
+   ``fmi2GetReal`` through fmpy's ctypes functions on a do-nothing pythonfmu FMU
+   (``noop_fmu.py``), against our :class:`~orchestrator.master.Master` stepping a chain of
+   the same FMUs (per FMU and step). Target: ratio <= 1.2.
+2. **Co-simulation / monolithic** for every scenario: our master through FMI against the
+   same loop over the FMUs' Python objects called directly (``monolithic.py``); the
+   results must be identical, the ratio is the cost of FMI.
+3. **Real-time factors** (simulated s per wall s of the stepping loop): flexible link at
+   1 kHz (target >= 30), 2-RPR at 10 kHz (>= 1), force control at 500 Hz (>= 20).
+4. **Ours / ecos** on the same ``.ssp`` and step (ecos's C++ master through ecospy,
+   ``step(n)`` in one call, nothing recorded; ours records every output). Target <= 1.1.
+5. **Per-step cost split**: the time inside each FMU's calls (set, step, get) and the
+   master's own share, per step.
+6. **Sweep speed-up** with 1 and 2 Dask workers (target >= 1.7), if ``sweep_speedup.py``
+   and Dask are available.
+"""
+from __future__ import annotations
+
+import argparse
+import ctypes
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parents[1]))
+
+from monolithic import MonolithicMaster  # noqa: E402
+
+from orchestrator import crosscheck as xc  # noqa: E402
+from orchestrator.binding import FmuInstance, Transfer, open_instance  # noqa: E402
+from orchestrator.fmu_interface import FmuInterface  # noqa: E402
+from orchestrator.master import Master  # noqa: E402
+from orchestrator.scenarios import SCENARIOS, get  # noqa: E402
+from orchestrator.ssp import write_ssp  # noqa: E402
+from orchestrator.system import System  # noqa: E402
+
+RTF_TARGETS = {"flexlink-pc": 30.0, "ider-2rpr": 1.0, "force-case1a": 20.0}
+
+
+def build_noop(folder: Path) -> Path:
+    command = [sys.executable, "-m", "pythonfmu", "build", "-f", str(HERE / "noop_fmu.py"),
+               "-d", str(folder), "--no-external-tool"]
+    subprocess.run(command, check=True, capture_output=True)
+    return folder / "Noop.fmu"
+
+
+def fmi_floor_us(path: Path, steps: int) -> float:
+    """Microseconds of one batched set + doStep + get through fmpy's ctypes functions."""
+    instance = open_instance("noop", FmuInterface.read(path))
+    try:
+        instance.instantiate(0.0, None)
+        instance.enter_initialization_mode()
+        instance.exit_initialization_mode()
+        u, y = instance.transfer(["u"]), instance.transfer(["y"])
+        fmu = instance._fmu
+        component, set_real, do_step, get_real = (fmu.component, instance._set_real,
+                                                  instance._do_step, instance._get_real)
+        h = 1e-3
+        start = time.perf_counter()
+        for k in range(steps):
+            set_real(component, u.vr, 1, u.buffer)
+            do_step(component, k * h, h, 1)
+            get_real(component, y.vr, 1, y.buffer)
+        return (time.perf_counter() - start) / steps * 1e6
+    finally:
+        instance.close()
+
+
+def master_us_per_fmu_step(path: Path, steps: int, chain: int = 4) -> float:
+    system = System("noop-chain", step=1e-3, stop=steps * 1e-3)
+    for i in range(chain):
+        system.add(f"n{i}", str(path))
+        if i:
+            system.connect(f"n{i - 1}.y", f"n{i}.u")
+    results = Master(system.resolve()).run()
+    return results.info["wall_time_s"] / (steps * chain) * 1e6
+
+
+def scenario_system(name: str, steps: int) -> System:
+    system = get(name).system()
+    xc.shorten(system, min(system.stop, steps * system.step))
+    return system.resolve()
+
+
+def cosim_vs_monolithic(steps: int) -> list:
+    rows = []
+    for name in sorted(SCENARIOS):
+        system = scenario_system(name, steps)
+        runs = {}
+        for label, master in (("cosim", Master), ("monolithic", MonolithicMaster)):
+            try:
+                runs[label] = master(system).run()
+            except Exception as error:  # scenarios that stop by design keep their results
+                runs[label] = getattr(error, "results", None)
+        cosim, mono = runs["cosim"], runs["monolithic"]
+        same = (cosim is not None and mono is not None and cosim.names == mono.names
+                and np.array_equal(cosim.data, mono.data))
+        rows.append({"scenario": name, "steps": len(cosim.time) - 1,
+                     "cosim_s": cosim.info["wall_time_s"],
+                     "monolithic_s": mono.info["wall_time_s"],
+                     "ratio": cosim.info["wall_time_s"] / mono.info["wall_time_s"],
+                     "identical_results": same})
+    return rows
+
+
+def realtime_factors(quick: bool) -> list:
+    rows = []
+    for name, stop in (("flexlink-pc", 2.0), ("ider-2rpr", 0.05 if quick else 0.2),
+                       ("force-case1a", 0.2 if quick else 1.0)):
+        system = get(name).system()
+        xc.shorten(system, stop)
+        results = Master(system.resolve()).run()
+        rows.append({"scenario": name, "step_s": system.step, "simulated_s": system.stop,
+                     "realtime_factor": results.info["realtime_factor"],
+                     "target": RTF_TARGETS[name]})
+    return rows
+
+
+def ours_vs_ecos(steps: int) -> list:
+    try:
+        ecospy = xc.import_ecospy()
+    except xc.ToolUnavailable as error:
+        return [{"skipped": str(error)}]
+    rows = []
+    with tempfile.TemporaryDirectory() as folder:
+        for name in ("surface-probe", "flexlink-pc"):
+            system = scenario_system(name, steps)
+            ours = Master(system).run().info["wall_time_s"]
+            path = write_ssp(system, Path(folder) / f"{name}.ssp")
+            ecospy.EcosLib.set_log_level("warn")
+            sim = ecospy.EcosSimulation(ssp_path=str(path), step_size=system.step)
+            try:
+                sim.init(parameter_set=xc.PARAMETER_SET)
+                start = time.perf_counter()
+                sim.step(xc.step_count(system.stop, system.step))
+                ecos = time.perf_counter() - start
+                sim.terminate()
+            finally:
+                sim.free()
+            rows.append({"scenario": name, "ours_s": ours, "ecos_s": ecos,
+                         "ratio": ours / ecos})
+    return rows
+
+
+class TimedInstance:
+    """Wraps an instance, adding up the wall time of its set, step and get calls."""
+
+    def __init__(self, instance: FmuInstance):
+        self.instance = instance
+        self.seconds = {"set": 0.0, "step": 0.0, "get": 0.0}
+
+    def __getattr__(self, key):
+        return getattr(self.instance, key)
+
+    def _timed(self, key, call, *args):
+        start = time.perf_counter()
+        result = call(*args)
+        self.seconds[key] += time.perf_counter() - start
+        return result
+
+    def set_reals(self, transfer: Transfer):
+        return self._timed("set", self.instance.set_reals, transfer)
+
+    def do_step(self, t, h):
+        return self._timed("step", self.instance.do_step, t, h)
+
+    def get_reals(self, transfer: Transfer):
+        return self._timed("get", self.instance.get_reals, transfer)
+
+
+class TimedMaster(Master):
+    def open_instance(self, name):
+        timed = TimedInstance(super().open_instance(name))
+        self.timed[name] = timed
+        return timed
+
+
+def cost_split(name: str, steps: int) -> dict:
+    system = scenario_system(name, steps)
+    master = TimedMaster(system)
+    master.timed = {}
+    results = master.run()
+    n = len(results.time) - 1
+    per_step = {c: {k: v / n * 1e6 for k, v in t.seconds.items()}
+                for c, t in master.timed.items()}
+    inside = sum(sum(v.values()) for v in per_step.values())
+    total = results.info["wall_time_s"] / n * 1e6
+    return {"scenario": name, "us_per_step": total, "inside_fmu_calls_us": per_step,
+            "master_us": total - inside}
+
+
+def sweep_speedup() -> dict:
+    try:
+        import sweep_speedup as module
+    except ImportError as error:
+        return {"skipped": f"not available: {error}"}
+    try:
+        return module.measure()
+    except ImportError as error:
+        return {"skipped": f"Dask not installed: {error}"}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer steps (a smoke run)")
+    parser.add_argument("--json", help="also write the figures to this file")
+    args = parser.parse_args(argv)
+    steps = 300 if args.quick else 2000
+    figures = {"machine": {"platform": platform.platform(), "python": platform.python_version(),
+                           "cpus": os.cpu_count(), "processor": platform.processor()}}
+    with tempfile.TemporaryDirectory() as folder:
+        noop = build_noop(Path(folder))
+        floor = fmi_floor_us(noop, 10 * steps)
+        master = master_us_per_fmu_step(noop, 5 * steps)
+    figures["fmi_floor"] = {"floor_us": floor, "master_us_per_fmu_step": master,
+                            "ratio": master / floor, "target": 1.2}
+    print(f"1. FMI floor (set + doStep + get, do-nothing FMU): {floor:.2f} us; master per FMU "
+          f"and step: {master:.2f} us; ratio {master / floor:.2f} (target <= 1.2)")
+    figures["cosim_vs_monolithic"] = cosim_vs_monolithic(steps)
+    print("2. co-simulation / monolithic (same loop, FMU objects called directly):")
+    for row in figures["cosim_vs_monolithic"]:
+        print(f"   {row['scenario']:<20} {row['steps']:>6} steps  cosim {row['cosim_s']:.3f} s  "
+              f"monolithic {row['monolithic_s']:.3f} s  ratio {row['ratio']:.2f}  "
+              f"identical results: {row['identical_results']}")
+    figures["realtime_factors"] = realtime_factors(args.quick)
+    print("3. real-time factors:")
+    for row in figures["realtime_factors"]:
+        print(f"   {row['scenario']:<14} step {row['step_s']:g} s: {row['realtime_factor']:.2f} "
+              f"(target >= {row['target']:g})")
+    figures["ours_vs_ecos"] = ours_vs_ecos(steps)
+    print("4. ours / ecos (same .ssp and step):")
+    for row in figures["ours_vs_ecos"]:
+        print("   " + (row["skipped"] if "skipped" in row else
+                       f"{row['scenario']:<14} ours {row['ours_s']:.3f} s  ecos "
+                       f"{row['ecos_s']:.3f} s  ratio {row['ratio']:.2f} (target <= 1.1)"))
+    figures["cost_split"] = [cost_split(n, steps) for n in ("surface-probe", "flexlink-pc",
+                                                            "ider-2rpr", "force-case1a")]
+    print("5. per-step cost split (us per step: inside each FMU's set/step/get, master):")
+    for row in figures["cost_split"]:
+        inside = ", ".join(f"{c} {sum(v.values()):.1f} (set {v['set']:.1f}, step "
+                           f"{v['step']:.1f}, get {v['get']:.1f})"
+                           for c, v in row["inside_fmu_calls_us"].items())
+        print(f"   {row['scenario']:<14} total {row['us_per_step']:.1f}: {inside}; master "
+              f"{row['master_us']:.1f}")
+    figures["sweep_speedup"] = sweep_speedup()
+    print(f"6. sweep speed-up, 2 vs 1 Dask workers: {figures['sweep_speedup']}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(figures, indent=2, default=str))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,47 @@
+"""Speed-up of a Dask sweep with 2 workers over 1 on this machine.
+
+The same sweep, four runs of ``flexlink-pc`` (``Kp`` x ``Kd``, 2 x 2) shortened to
+:data:`STOP` seconds, runs on a local cluster of one worker and then of two. Each time is
+the whole :func:`orchestrator.sweep.sweep` call, cluster start-up included, so the
+speed-up stays below the number of workers. Run as a script to print the result::
+
+    python tests/benchmarks/sweep_speedup.py
+"""
+import tempfile
+import time
+from pathlib import Path
+
+from orchestrator.sweep import grid_runs, sweep
+
+STOP = 10.0  # s of simulated time per run (about 4 s of wall time each here)
+GRID = {"Kp": [25.0, 30.0], "Kd": [6.0, 8.0]}
+
+
+def _timed_sweep(workers: int, out: Path) -> float:
+    start = time.perf_counter()
+    rows = sweep("flexlink-pc", GRID, out, workers=workers, progress=False, stop=STOP)
+    elapsed = time.perf_counter() - start
+    failed = [row for row in rows if row["status"] != "ok"]
+    if failed:
+        raise RuntimeError(f"benchmark runs failed: {failed}")
+    return elapsed
+
+
+def measure() -> dict:
+    """Time the sweep with 1 and with 2 workers.
+
+    Returns
+    -------
+    dict
+        ``runs``, ``t_1_worker_s``, ``t_2_workers_s`` (wall time of each whole sweep) and
+        ``speedup`` (their ratio).
+    """
+    with tempfile.TemporaryDirectory(prefix="mcosim-sweep-bench-") as folder:
+        one = _timed_sweep(1, Path(folder) / "1")
+        two = _timed_sweep(2, Path(folder) / "2")
+    return {"runs": len(grid_runs(GRID)), "t_1_worker_s": round(one, 2), "t_2_workers_s": round(two, 2),
+            "speedup": round(one / two, 2)}
+
+
+if __name__ == "__main__":
+    print(measure())
