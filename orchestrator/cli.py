@@ -14,15 +14,20 @@ EXIT_FAILED_RUN = 1
 EXIT_BAD_INPUT = 2
 
 
+def parse_value(text: str):
+    """A command-line value (``--set``, ``--grid``): an int, a float, else the text."""
+    try:
+        number = float(text)
+    except ValueError:
+        return text
+    return int(number) if text.strip().lstrip("+-").isdigit() else number
+
+
 def _parse_assignment(text: str):
     name, eq, value = text.partition("=")
     if not eq or not name:
         raise ConfigurationError(f"--set expects NAME=VALUE, got {text!r}")
-    try:
-        number = float(value)
-    except ValueError:
-        return name, value
-    return name, int(number) if value.strip().lstrip("+-").isdigit() else number
+    return name, parse_value(value)
 
 
 def _assignments(args) -> list:
@@ -167,11 +172,13 @@ def cmd_show(args) -> int:
     return 0
 
 
-def _run(system, out, scenario, quiet: bool) -> int:
+def _run(system, out, scenario, args) -> int:
     from .run import execute
+    quiet = args.quiet
     try:
         summary = execute(system, out, scenario.summarize if scenario else None,
-                          scenario.plot if scenario else None, progress=not quiet)
+                          scenario.plot if scenario else None, progress=not quiet,
+                          record_every=args.record_every)
     except SimulationError as error:
         print(f"mcosim: run failed: {error}", file=sys.stderr)
         print(f"mcosim: results up to the failure are in {Path(out) / 'results.csv'}",
@@ -186,7 +193,7 @@ def _run(system, out, scenario, quiet: bool) -> int:
 
 def cmd_run(args) -> int:
     scenario, system = _scenario_system(args.scenario, args)
-    return _run(system, args.out or Path("runs") / args.scenario, scenario, args.quiet)
+    return _run(system, args.out or Path("runs") / args.scenario, scenario, args)
 
 
 def cmd_analyze(args) -> int:
@@ -264,7 +271,7 @@ def cmd_run_ssp(args) -> int:
         _apply_overrides(system, args)
         scenario = SCENARIOS.get(system.scenario) if system.scenario else None
         out = args.out or Path("runs") / Path(args.file).stem
-        return _run(system, out, scenario, args.quiet)
+        return _run(system, out, scenario, args)
 
 
 def _add_run_options(parser, with_out=True) -> None:
@@ -283,6 +290,9 @@ def _add_run_options(parser, with_out=True) -> None:
     if with_out:
         parser.add_argument("--out", help="output folder (default: runs/NAME)")
         parser.add_argument("--quiet", action="store_true", help="no progress bar or report")
+        parser.add_argument("--record-every", type=int, metavar="N",
+                            help="stream every N-th step's row to results.csv in chunks "
+                                 "during the run (flat memory for long runs)")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -349,6 +359,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("file", metavar="FILE.ssp")
     _add_run_options(p)
     p.set_defaults(func=cmd_run_ssp)
+    from .sweep import configure_parser as configure_sweep
+    configure_sweep(sub.add_parser("sweep", help="run a scenario over a parameter grid on Dask "
+                                                 "(local cluster or --scheduler)"))
     return top
 
 

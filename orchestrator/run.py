@@ -19,26 +19,8 @@ import numpy as np
 
 from .errors import SimulationError
 from .master import Master
-from .recorder import Results
+from .recorder import Results, write_csv
 from .system import System
-
-
-def write_csv(results: Results, path) -> Path:
-    path = Path(path)
-    table = np.column_stack([results.time, results.data]) if len(results.time) else \
-        np.zeros((0, len(results.names) + 1))
-    np.savetxt(path, table, delimiter=",", fmt="%.17g",
-               header=",".join(["time"] + results.names), comments="")
-    return path
-
-
-def read_csv(path) -> Results:
-    """Read a ``results.csv`` written by :func:`write_csv`."""
-    path = Path(path)
-    with path.open() as handle:
-        names = handle.readline().strip().split(",")
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    return Results(data[:, 0], names[1:], data[:, 1:])
 
 
 def plot_outputs(results: Results, out: Path, title: str) -> Path:
@@ -67,15 +49,22 @@ def plot_outputs(results: Results, out: Path, title: str) -> Path:
 
 
 def execute(system: System, out, summarize: Optional[Callable] = None,
-            plot: Optional[Callable] = None, progress: bool = True) -> dict:
+            plot: Optional[Callable] = None, progress: bool = True,
+            record_every: Optional[int] = None) -> dict:
     """Run ``system`` and write its results into ``out``; returns the summary.
 
-    On a failure the partial results and the summary are written, then the
+    With ``record_every`` the rows of every ``record_every``-th step are streamed to
+    ``results.csv`` in chunks during the run (memory stays flat); the figures and plots
+    are then computed from those rows, read back after the run. On a failure the
+    partial results and the summary are written, then the
     :class:`~orchestrator.errors.SimulationError` is raised again.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    master = Master(system.resolve())
+    stream = record_every is not None
+    csv_path = out / "results.csv"
+    master = Master(system.resolve(), every=record_every or 1,
+                    stream_to=csv_path if stream else None)
     bar = None
     if progress:
         from tqdm import tqdm
@@ -86,6 +75,7 @@ def execute(system: System, out, summarize: Optional[Callable] = None,
     summary = {"system": system.name, "scenario": system.scenario,
                "algorithm": system.algorithm, "step_s": system.step, "stop_s": system.stop,
                "steps": master.n_steps, "order": master.order,
+               "record_every": record_every or 1, "streamed": stream,
                "parameters": {p.name: p.value for p in system.parameters.values()}}
     try:
         results = master.run(report if bar is not None else None)
@@ -94,8 +84,10 @@ def execute(system: System, out, summarize: Optional[Callable] = None,
         summary.update(status="failed", error=str(error), failed_component=error.component,
                        failed_call=error.call, failed_at_s=error.time)
         if results is not None:
-            write_csv(results, out / "results.csv")
-            summary.update(steps_completed=len(results.time) - 1,
+            if not stream:
+                write_csv(results, csv_path)
+            completed = int(round(results.time[-1] / system.step)) if len(results.time) else 0
+            summary.update(steps_completed=completed,
                            wall_time_s=results.info.get("wall_time_s"))
             if summarize is not None and len(results.time) > 1:
                 try:  # the figures up to the failure are still worth having
@@ -107,7 +99,8 @@ def execute(system: System, out, summarize: Optional[Callable] = None,
     finally:
         if bar is not None:
             bar.close()
-    write_csv(results, out / "results.csv")
+    if not stream:
+        write_csv(results, csv_path)
     summary.update(status="completed", wall_time_s=results.info["wall_time_s"],
                    realtime_factor=results.info["realtime_factor"])
     if summarize is not None:

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from orchestrator.cli import main
-from orchestrator.run import read_csv
+from orchestrator.recorder import read_csv
 from orchestrator.system import System
 from orchestrator.ssp import write_ssp
 

@@ -1,0 +1,328 @@
+"""Parameter sweeps on Dask: one scenario run over the Cartesian product of value grids.
+
+``mcosim sweep SCENARIO --grid NAME=v1,v2,... [--grid ...] --out DIR`` runs every
+combination of the grid values, the last ``--grid`` varying fastest. A grid ``NAME`` is
+anything ``mcosim run --set NAME=VALUE`` takes: a design parameter of the scenario (an
+argument of its build function), a system parameter, or ``COMPONENT.PARAMETER``.
+
+The runs are tasks on a Dask cluster: by default a ``LocalCluster`` of worker processes
+with one thread each (``--workers N``, default 2); with ``--scheduler ADDRESS`` an
+existing cluster, whose workers need this package installed and ``DIR`` on a file system
+they share with the client. Each task builds its own system and instantiates its own FMU
+instances in its worker; the FMUs are built (or found current) once in the client first,
+so workers never build concurrently.
+
+The grid is checked before any run starts: an unknown name (the error lists the valid
+ones), an empty value list, or a non-numeric value for a numeric parameter is a
+:class:`~orchestrator.errors.ConfigurationError` naming the parameter. A run that fails
+(a :class:`~orchestrator.errors.SimulationError`, e.g. a value outside an FMU
+parameter's range, a divergent loop, or any other exception) is recorded with its error
+message; the sweep goes on.
+
+Output: ``DIR/runs/<index>/`` holds what ``mcosim run`` writes except the plots
+(``results.csv`` and ``summary.json``; plots are skipped to save time), and
+``DIR/sweep.csv`` one row per run in grid order: ``index``, the grid values, ``status``
+(``ok`` or ``failed``), ``error``, ``wall_time_s``, ``realtime_factor`` and every scalar
+figure of the run's summary (nested figures as dotted names, lists left out). Numbers
+are written with ``repr``, so they read back bit for bit.
+"""
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+import logging
+import numbers
+import shutil
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Dict, Iterator, List, Optional, Sequence
+
+from .cli import parse_value
+from .errors import ConfigurationError, SimulationError, unknown_name
+
+COLUMNS = ("status", "error", "wall_time_s", "realtime_factor")
+NUMERIC_TYPES = ("Real", "Integer")
+
+
+# ---------------------------------------------------------------------- the grid
+def parse_grid(texts: Sequence[str]) -> Dict[str, list]:
+    """``["NAME=v1,v2", ...]`` as ``{NAME: [v1, v2], ...}`` (values read as ``--set`` reads
+    them, :func:`orchestrator.cli.parse_value`).
+
+    Raises
+    ------
+    ConfigurationError
+        For a text without ``NAME=`` or a name given twice.
+    """
+    grid = {}
+    for text in texts:
+        name, eq, values = text.partition("=")
+        name = name.strip()
+        if not eq or not name:
+            raise ConfigurationError(f"--grid expects NAME=v1,v2,..., got {text!r}")
+        if name in grid:
+            raise ConfigurationError(f"--grid {name} is given twice; list all its values "
+                                     f"in one --grid {name}=v1,v2,...")
+        grid[name] = [parse_value(v) for v in values.split(",")] if values.strip() else []
+    return grid
+
+
+def grid_runs(grid: Dict[str, list]) -> List[Dict[str, object]]:
+    """Every combination of the grid values, as one ``{name: value}`` per run, in grid
+    order (the last parameter varies fastest)."""
+    return [dict(zip(grid, values)) for values in itertools.product(*grid.values())]
+
+
+def build_system(scenario, values: Dict[str, object], stop: Optional[float] = None):
+    """The resolved system of ``scenario`` with ``values`` set as ``mcosim run --set``
+    sets them: design parameters into the build, the others by ``System.set`` after
+    :meth:`~orchestrator.system.System.resolve`; ``stop`` [s] overrides the stop time."""
+    design = {p.name for p in scenario.design_parameters}
+    system = scenario.system(**{n: v for n, v in values.items() if n in design})
+    if stop is not None:
+        system.stop = float(stop)
+    system.resolve()
+    for name, value in values.items():
+        if name not in design:
+            system.set(name, value)
+    return system
+
+
+def check_grid(scenario, grid: Dict[str, list], stop: Optional[float] = None) -> None:
+    """Check every grid name and value against ``scenario`` before any run starts.
+
+    Building and resolving the default system here also builds the FMUs the scenario
+    uses (or finds them current), once, in this process.
+
+    Raises
+    ------
+    ConfigurationError
+        Naming the parameter: an unknown name (with the valid names), an empty value
+        list, a non-numeric value of a numeric parameter; or an invalid ``stop``.
+    """
+    from .master import step_count
+
+    if not grid:
+        raise ConfigurationError("a sweep needs at least one --grid NAME=v1,v2,...")
+    base = build_system(scenario, {}, stop)
+    step_count(base.stop, base.step)
+    design = {p.name for p in scenario.design_parameters}
+    for name, values in grid.items():
+        if not values:
+            raise ConfigurationError(f"grid parameter {name!r} has no values")
+        if name in design:
+            types = ["Real"]
+        elif name in base.parameters:
+            types = [_port(base, target).type for target in base.parameters[name].targets]
+        elif "." in name:
+            try:
+                base.set(name, values[0])
+            except ConfigurationError as error:
+                raise ConfigurationError(f"grid parameter {name!r}: {error}") from None
+            types = [_port(base, name).type]
+        else:
+            error = unknown_name("grid parameter", name, design | set(base.parameters))
+            raise ConfigurationError(f"{error}; or COMPONENT.PARAMETER (see 'mcosim show "
+                                     f"{scenario.name}')")
+        if any(t in NUMERIC_TYPES for t in types):
+            for value in values:
+                if not isinstance(value, numbers.Real):
+                    raise ConfigurationError(f"grid parameter {name!r} is numeric; "
+                                             f"{value!r} is not a number")
+
+
+def _port(system, reference: str):
+    component, _, variable = reference.partition(".")
+    return system.interfaces[component].ports[variable]
+
+
+# ---------------------------------------------------------------------- one run
+def flatten(figures: dict, prefix: str = "") -> Dict[str, object]:
+    """The scalar entries of ``figures``, nested dicts as dotted names, lists left out."""
+    flat = {}
+    for key, value in figures.items():
+        if isinstance(value, dict):
+            flat.update(flatten(value, f"{prefix}{key}."))
+        elif isinstance(value, (numbers.Number, str)) or value is None:
+            flat[f"{prefix}{key}"] = value
+    return flat
+
+
+def _no_plots(system, results, out) -> list:
+    return []
+
+
+def run_one(scenario_name: str, values: Dict[str, object], stop: Optional[float],
+            out: str) -> dict:
+    """Run one point of a sweep into ``out`` (in a Dask worker); never raises.
+
+    Returns
+    -------
+    dict
+        ``status`` (``ok`` or ``failed``), ``error`` (the message, or None),
+        ``wall_time_s``, ``realtime_factor`` and the flattened figures (those computed up
+        to the failure for a failed run).
+    """
+    from .run import execute
+    from .scenarios import get
+
+    scenario = get(scenario_name)
+    shutil.rmtree(out, ignore_errors=True)  # nothing of an earlier sweep stays mixed in
+    try:
+        summary = execute(build_system(scenario, values, stop), out, scenario.summarize,
+                          _no_plots, progress=False)
+    except Exception as error:
+        known = isinstance(error, (SimulationError, ConfigurationError))
+        path = Path(out) / "summary.json"
+        summary = json.loads(path.read_text()) if path.is_file() else {}
+        summary.update(status="failed",
+                       error=str(error) if known else f"{type(error).__name__}: {error}")
+    row = {"status": "ok" if summary["status"] == "completed" else "failed",
+           "error": summary.get("error"), "wall_time_s": summary.get("wall_time_s"),
+           "realtime_factor": summary.get("realtime_factor")}
+    row.update(flatten(summary.get("figures", {})))
+    return row
+
+
+# ---------------------------------------------------------------------- the sweep
+@contextmanager
+def _client(workers: int, scheduler: Optional[str]) -> Iterator:
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        with Client(scheduler) as client:
+            yield client
+        return
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
+            Client(cluster) as client:
+        yield client
+
+
+def write_table(rows: List[dict], path) -> Path:
+    """Write ``rows`` as CSV: the columns of the first row, then every other key in the
+    order first seen; a value a row lacks is left empty."""
+    path = Path(path)
+    columns = list(dict.fromkeys(key for row in rows for key in row))
+    with path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, columns, restval="")
+        writer.writeheader()
+        writer.writerows(rows)
+    return path
+
+
+def sweep(scenario_name: str, grid: Dict[str, list], out, workers: int = 2,
+          scheduler: Optional[str] = None, progress: bool = True,
+          stop: Optional[float] = None) -> List[dict]:
+    """Run ``scenario_name`` over the Cartesian product of ``grid`` on a Dask cluster.
+
+    Parameters
+    ----------
+    scenario_name
+        A registered scenario (``mcosim list``).
+    grid
+        ``{name: [values]}``; a name as ``mcosim run --set`` takes it (design parameter,
+        system parameter or ``COMPONENT.PARAMETER``).
+    out
+        Output folder: ``runs/<index>/`` per run (results.csv and summary.json; the plots
+        are skipped to save time) and ``sweep.csv``.
+    workers
+        Worker processes of the local cluster (one thread each); unused with
+        ``scheduler``.
+    scheduler
+        Address of an existing Dask scheduler (e.g. ``tcp://host:8786``) to run on
+        instead of a local cluster.
+    progress
+        Show a progress bar of the completed runs.
+    stop
+        Stop time [s] of every run (default: the scenario's).
+
+    Returns
+    -------
+    list of dict
+        One row per run, in grid order: ``index``, the grid values, ``status``,
+        ``error``, ``wall_time_s``, ``realtime_factor`` and the run's scalar figures;
+        the same rows as ``sweep.csv``.
+
+    Raises
+    ------
+    ConfigurationError
+        For an invalid grid, ``stop`` or ``workers``, before any run starts. A failed
+        run raises nothing: its row says ``failed`` and holds the error message.
+    """
+    from dask.distributed import as_completed
+    from tqdm import tqdm
+
+    from .scenarios import get
+
+    scenario = get(scenario_name)
+    if scheduler is None and (int(workers) != workers or workers < 1):
+        raise ConfigurationError(f"workers = {workers} must be an integer >= 1")
+    check_grid(scenario, grid, stop)
+    points = grid_runs(grid)
+    out = Path(out).resolve()
+    rows: List[Optional[dict]] = [None] * len(points)
+    with _client(int(workers), scheduler) as client:
+        futures = {client.submit(run_one, scenario_name, values, stop,
+                                 str(out / "runs" / str(index)), pure=False): index
+                   for index, values in enumerate(points)}
+        with tqdm(total=len(points), unit="run", desc=scenario_name,
+                  disable=not progress) as bar:
+            for future in as_completed(futures):
+                index = futures[future]
+                try:
+                    result = future.result()
+                except Exception as error:  # the worker itself was lost
+                    result = {"status": "failed", "error": f"{type(error).__name__}: {error}"}
+                rows[index] = {"index": index, **points[index],
+                               **{c: None for c in COLUMNS}, **result}
+                bar.update(1)
+    write_table(rows, out / "sweep.csv")
+    return rows
+
+
+# ---------------------------------------------------------------------- command line
+def configure_parser(parser) -> None:
+    """Add the arguments of ``mcosim sweep`` to the argparse (sub)parser ``parser``."""
+    parser.add_argument("scenario", metavar="SCENARIO")
+    parser.add_argument("--grid", action="append", required=True, metavar="NAME=v1,v2,...",
+                        help="values of a design parameter, system parameter or "
+                             "COMPONENT.PARAMETER (as --set takes it); repeatable: the "
+                             "sweep runs every combination")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=2,
+                       help="worker processes of the local Dask cluster (default 2)")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run on an existing Dask scheduler instead of a local cluster")
+    parser.add_argument("--stop", type=float, help="stop time of every run [s]")
+    parser.add_argument("--out", required=True, metavar="DIR",
+                        help="output folder: runs/<index>/ per run and sweep.csv")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.set_defaults(func=cmd_sweep)
+
+
+def _cell(value) -> str:
+    """A table cell: floats to 6 digits, a message of several lines on one."""
+    if value is None:
+        return ""
+    return f"{value:.6g}" if isinstance(value, float) else " ".join(str(value).split())
+
+
+def cmd_sweep(args) -> int:
+    """``mcosim sweep``: run the sweep, print a short table and the path of sweep.csv.
+
+    Returns 0 when every run succeeded, 1 when any failed; an invalid grid raises
+    :class:`~orchestrator.errors.ConfigurationError` (the command line reports it).
+    """
+    grid = parse_grid(args.grid)
+    rows = sweep(args.scenario, grid, args.out, workers=args.workers,
+                 scheduler=args.scheduler, progress=not args.quiet, stop=args.stop)
+    columns = ["index", *grid, "status", "wall_time_s", "error"]
+    table = [columns] + [[_cell(row[c]) for c in columns] for row in rows]
+    widths = [max(len(line[j]) for line in table) for j in range(len(columns) - 1)]
+    for line in table:
+        print("  ".join(cell.ljust(w) for cell, w in zip(line, widths)) + "  " + line[-1])
+    failed = sum(row["status"] != "ok" for row in rows)
+    print(f"{len(rows)} runs, {failed} failed; wrote {Path(args.out) / 'sweep.csv'}")
+    return 0 if failed == 0 else 1
