@@ -91,10 +91,12 @@ def build_container(system: System, folder, name: str = "container") -> Path:
     result = subprocess.run(command, capture_output=True, text=True, cwd=folder)
     log = result.stdout + result.stderr
     target = folder / f"{name}.fmu"
-    problems = [line for line in log.splitlines() if line.startswith(("ERROR", "CRITICAL"))]
+    # fmucontainer reports an unconnected input as ERROR but builds the container (the
+    # input keeps its start value, as in our master); only CRITICAL stops it.
+    problems = [line for line in log.splitlines() if line.startswith("CRITICAL")]
     if result.returncode != 0 or problems or not target.is_file():
-        raise ConfigurationError(f"fmucontainer could not pack {system.name}:\n"
-                                 + "\n".join(problems or log.splitlines()[-5:]))
+        raise ConfigurationError(f"fmucontainer could not pack {system.name}: "
+                                 + "; ".join(problems or log.splitlines()[-5:]))
     return target
 
 

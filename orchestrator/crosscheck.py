@@ -1031,6 +1031,7 @@ SHORT_ALGORITHMS = {
     "fmpy": "Jacobi, inputs 0.0 at the first step",
     "ecospy": "Jacobi, recorded outputs refreshed",
     "ecos-cli": "Jacobi, recorded outputs refreshed",
+    "fmucontainer": "Jacobi (container's parallel mode)",
 }
 
 

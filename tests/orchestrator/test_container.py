@@ -12,7 +12,8 @@ from orchestrator.master import Master
 from orchestrator.scenarios import get
 
 
-@pytest.mark.parametrize("name, stop", [("surface-probe", 1.0), ("flexlink-pc", 0.5)])
+@pytest.mark.parametrize("name, stop", [("surface-probe", 1.0), ("flexlink-pc", 0.5),
+                                        ("ider-fivebar", 0.02)])
 def test_container_runs_as_our_jacobi_master(package_fmus, tmp_path, name, stop):
     system = get(name).system()
     system.stop, system.algorithm = stop, "jacobi"
