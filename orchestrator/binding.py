@@ -17,12 +17,12 @@ from ctypes import byref, c_bool, c_double, c_uint
 from typing import List, Optional, Sequence
 
 import numpy as np
-from fmpy import extract
 from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
                        fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
                        fmi2CallbackLoggerTYPE, free)
 from fmpy.fmi3 import FMU3Slave
 
+from .archives import safe_extract
 from .errors import SimulationError
 from .fmu_interface import FmuInterface
 
@@ -32,7 +32,12 @@ FATAL = 4
 
 
 class Transfer:
-    """Preallocated value references and values for one batched get or set of reals."""
+    """Preallocated value references and values for one batched get or set of reals.
+
+    ``arguments`` are the ready-made arguments of the FMI get/set call (the instance,
+    the references, their number, the values[, their number]), filled in by
+    :meth:`FmuInstance.transfer`.
+    """
 
     def __init__(self, value_references: Sequence[int]):
         n = len(value_references)
@@ -40,6 +45,7 @@ class Transfer:
         self.vr = (c_uint * n)(*value_references)
         self.buffer = (c_double * n)()
         self.values = np.ctypeslib.as_array(self.buffer) if n else np.zeros(0)
+        self.arguments = ()
 
 
 class FmuInstance:
@@ -63,7 +69,7 @@ class FmuInstance:
         self._instantiated = False
         self._fatal = False
         try:
-            extract(str(interface.path), self._unzip)
+            safe_extract(interface.path, self._unzip, "FMU")
             self._fmu = self.SLAVE(guid=interface.guid, unzipDirectory=self._unzip,
                                    modelIdentifier=interface.model_identifier,
                                    instanceName=name)
@@ -132,23 +138,34 @@ class FmuInstance:
             self._call(f"{call}({name})", setter, [port.value_reference], [converted])
 
     def transfer(self, names: Sequence[str]) -> Transfer:
-        return Transfer([self.interface.ports[n].value_reference for n in names])
+        """The batched transfer of the reals ``names`` (after :meth:`instantiate`)."""
+        transfer = Transfer([self.interface.ports[n].value_reference for n in names])
+        transfer.arguments = self._transfer_arguments(transfer)
+        return transfer
 
+    # The three calls of every step: the status check is inlined (one Python call less
+    # each); the checks themselves are those of _check.
     def set_reals(self, transfer: Transfer) -> None:
         if transfer.size:
             mark, errors = len(self.messages), self.errors_logged
-            self._check(self.SET_REAL, self._set_transfer(transfer), mark, errors)
+            status = self._set_real(*transfer.arguments)
+            if status > 1 or self.errors_logged != errors:
+                self._check(self.SET_REAL, status, mark, errors)
 
     def get_reals(self, transfer: Transfer) -> np.ndarray:
         if transfer.size:
             mark, errors = len(self.messages), self.errors_logged
-            self._check(self.GET_REAL, self._get_transfer(transfer), mark, errors)
+            status = self._get_real(*transfer.arguments)
+            if status > 1 or self.errors_logged != errors:
+                self._check(self.GET_REAL, status, mark, errors)
         return transfer.values
 
     def do_step(self, time: float, step: float) -> None:
         self.time = time
         mark, errors = len(self.messages), self.errors_logged
-        self._check(f"{self.FMI}DoStep", self._step(time, step), mark, errors)
+        status = self._do_step(self._fmu.component, time, step, 1, *self._step_tail)
+        if status > 1 or self.errors_logged != errors:
+            self._check(f"{self.FMI}DoStep", status, mark, errors)
 
     def close(self) -> None:
         """Terminate and free the instance and delete its folder; never raises.
@@ -201,14 +218,10 @@ class Fmi2Instance(FmuInstance):
         method = self.SETTERS[port.type]
         return getattr(self._fmu, method), f"fmi2{method[0].upper()}{method[1:]}"
 
-    def _set_transfer(self, transfer: Transfer) -> int:
-        return self._set_real(self._fmu.component, transfer.vr, transfer.size, transfer.buffer)
+    _step_tail = ()
 
-    def _get_transfer(self, transfer: Transfer) -> int:
-        return self._get_real(self._fmu.component, transfer.vr, transfer.size, transfer.buffer)
-
-    def _step(self, time: float, step: float) -> int:
-        return self._do_step(self._fmu.component, time, step, 1)
+    def _transfer_arguments(self, transfer: Transfer) -> tuple:
+        return self._fmu.component, transfer.vr, transfer.size, transfer.buffer
 
 
 class Fmi3Instance(FmuInstance):
@@ -222,8 +235,8 @@ class Fmi3Instance(FmuInstance):
         self._fmu.instantiate(loggingOn=True, logMessage=(
             lambda environment, status, category, message:
             self._log_message(status, category, message)))
-        self._event, self._terminate = c_bool(), c_bool()
-        self._early, self._last_time = c_bool(), c_double()
+        self._flags = (c_bool(), c_bool(), c_bool(), c_double())  # event, terminate, early, t
+        self._step_tail = tuple(byref(flag) for flag in self._flags)
 
     def enter_initialization_mode(self) -> None:
         self._call("fmi3EnterInitializationMode", self._fmu.enterInitializationMode, None,
@@ -233,18 +246,9 @@ class Fmi3Instance(FmuInstance):
         kind = "Int64" if port.fmi_type == "Enumeration" else port.fmi_type
         return getattr(self._fmu, f"set{kind}"), f"fmi3Set{kind}"
 
-    def _set_transfer(self, transfer: Transfer) -> int:
-        return self._set_real(self._fmu.component, transfer.vr, transfer.size,
-                              transfer.buffer, transfer.size)
-
-    def _get_transfer(self, transfer: Transfer) -> int:
-        return self._get_real(self._fmu.component, transfer.vr, transfer.size,
-                              transfer.buffer, transfer.size)
-
-    def _step(self, time: float, step: float) -> int:
-        return self._do_step(self._fmu.component, time, step, 1, byref(self._event),
-                             byref(self._terminate), byref(self._early),
-                             byref(self._last_time))
+    def _transfer_arguments(self, transfer: Transfer) -> tuple:
+        return (self._fmu.component, transfer.vr, transfer.size, transfer.buffer,
+                transfer.size)
 
 
 def open_instance(name: str, interface: FmuInterface) -> FmuInstance:

@@ -477,11 +477,11 @@ def start_values(ssp_path) -> Dict[str, object]:
     """``component.variable`` -> start value, from the model descriptions of the FMUs in
     the archive."""
     from fmpy import read_model_description
-    from lxml import etree
 
-    from .ssp import NS, SAFE_PARSER
+    from .archives import parse_xml
+    from .ssp import NS
 
-    root = etree.fromstring(_read_ssd_bytes(ssp_path), SAFE_PARSER)
+    root = parse_xml(_read_ssd_bytes(ssp_path), f"{ssp_path}: SystemStructure.ssd")
     starts: Dict[str, object] = {}
     with zipfile.ZipFile(ssp_path) as archive, tempfile.TemporaryDirectory() as folder:
         for comp in root.findall("ssd:System/ssd:Elements/ssd:Component", NS):

@@ -15,6 +15,7 @@ from typing import Dict, FrozenSet, List, Optional
 
 from fmpy import read_model_description
 
+from .archives import check_model_description
 from .errors import ConfigurationError, unknown_name
 
 
@@ -57,8 +58,7 @@ class FmuInterface:
     @classmethod
     def read(cls, path) -> "FmuInterface":
         path = Path(path)
-        if not path.is_file():
-            raise ConfigurationError(f"FMU file {path} does not exist")
+        check_model_description(path)
         try:
             md = read_model_description(str(path), validate=False)
         except Exception as error:

@@ -114,12 +114,12 @@ class Master:
         try:
             for n in self.names:
                 instances[n] = self.open_instance(n)
-            ins = {n: instances[n].transfer(self.inputs[n]) for n in self.names}
-            outs = {n: instances[n].transfer(self.outputs[n]) for n in self.names}
             parameters = system.component_parameters()
             for n in self.names:
                 instances[n].instantiate(0.0, system.stop)
                 instances[n].set_parameters(parameters[n])
+            ins = {n: instances[n].transfer(self.inputs[n]) for n in self.names}
+            outs = {n: instances[n].transfer(self.outputs[n]) for n in self.names}
             for n in self.names:
                 instances[n].enter_initialization_mode()
             self._initialize(instances, ins, outs, y)

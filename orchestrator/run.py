@@ -15,7 +15,6 @@ import json
 from pathlib import Path
 from typing import Callable, Optional
 
-import numpy as np
 
 from .errors import SimulationError
 from .master import Master

@@ -23,11 +23,12 @@ import contextlib
 import shutil
 import tempfile
 import zipfile
-from pathlib import Path, PurePosixPath
+from pathlib import Path
 from typing import Iterator, Optional
 
 from lxml import etree
 
+from .archives import check_archive, parse_xml, safe_extract
 from .errors import ConfigurationError
 from .system import System, SystemParameter, split_port
 
@@ -38,7 +39,6 @@ PARAMETER_SET = "mcosim"
 MCOSIM = "https://manipulator-cosim.invalid/ssp-annotation/1"
 ANNOTATION_TYPE = "org.manipulator-cosim.system"
 NS = {"ssd": SSD, "ssc": SSC, "ssv": SSV, "mc": MCOSIM}
-SAFE_PARSER = etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=False)
 CONNECTOR_KIND = {"input": "input", "output": "output", "parameter": "parameter"}
 
 
@@ -185,24 +185,9 @@ def write_ssp(system: System, path) -> Path:
 
 
 # ---------------------------------------------------------------------- reading
-def safe_extract(archive_path, folder) -> None:
-    """Extract a zip archive, refusing absolute paths, ``..`` entries and symlinks."""
-    with zipfile.ZipFile(archive_path) as archive:
-        for info in archive.infolist():
-            name = PurePosixPath(info.filename)
-            is_link = (info.external_attr >> 16) & 0o170000 == 0o120000
-            if name.is_absolute() or ".." in name.parts or "\\" in info.filename or is_link:
-                raise ConfigurationError(
-                    f"{archive_path}: refusing unsafe archive entry {info.filename!r}")
-        archive.extractall(folder)
-
-
 def read_ssd(text: bytes, folder: Path) -> System:
     """Build a :class:`System` from SSD bytes whose resources are extracted in ``folder``."""
-    try:
-        root = etree.fromstring(text, SAFE_PARSER)
-    except etree.XMLSyntaxError as error:
-        raise ConfigurationError(f"SystemStructure.ssd is not well-formed XML: {error}") from None
+    root = parse_xml(text, "SystemStructure.ssd")
     validate_ssd(root)
     sys_el = root.find("ssd:System", NS)
     if sys_el.find("ssd:Elements/ssd:System", NS) is not None:
@@ -273,14 +258,11 @@ def _number(text: str):
 def open_ssp(path, folder: Optional[Path] = None) -> Iterator[System]:
     """Extract ``path`` (into ``folder`` or a temporary one) and yield its :class:`System`."""
     path = Path(path)
-    if not path.is_file():
-        raise ConfigurationError(f"SSP file {path} does not exist")
-    if not zipfile.is_zipfile(path):
-        raise ConfigurationError(f"{path} is not an SSP archive (not a zip file)")
+    check_archive(path, "SSP archive")
     temporary = folder is None
     folder = Path(tempfile.mkdtemp(prefix="mcosim-ssp-")) if temporary else Path(folder)
     try:
-        safe_extract(path, folder)
+        safe_extract(path, folder, "SSP archive")
         ssd = folder / "SystemStructure.ssd"
         if not ssd.is_file():
             raise ConfigurationError(f"{path} has no SystemStructure.ssd")

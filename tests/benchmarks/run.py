@@ -16,17 +16,16 @@ ratio it feeds; ``--json FILE`` also writes them. Sections:
    ``step(n)`` in one call, nothing recorded; ours records every output). Target <= 1.1.
 5. **Per-step cost split**: the time inside each FMU's calls (set, step, get) and the
    master's own share, per step.
-6. **Sweep speed-up** with 1 and 2 Dask workers (target >= 1.7), if ``sweep_speedup.py``
-   and Dask are available.
+6. **Sweep speed-up** with 1 and 2 Dask workers (target >= 1.7).
+7. **Memory of a long run**: ``surface-probe`` for 10^6 steps (10^5 with ``--quick``),
+   streaming every 1000th row to CSV; resident memory sampled during the run.
 """
 from __future__ import annotations
 
 import argparse
-import ctypes
 import json
 import os
 import platform
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -49,7 +48,8 @@ from orchestrator.scenarios import SCENARIOS, get  # noqa: E402
 from orchestrator.ssp import write_ssp  # noqa: E402
 from orchestrator.system import System  # noqa: E402
 
-RTF_TARGETS = {"flexlink-pc": 30.0, "ider-2rpr": 1.0, "force-case1a": 20.0}
+RTF_TARGETS = {"flexlink-pc": 30.0, "ider-2rpr": 1.0, "force-case1a": 20.0,
+               "force-case1a at 2 ms": 20.0}
 
 
 def build_noop(folder: Path) -> Path:
@@ -118,17 +118,50 @@ def cosim_vs_monolithic(steps: int) -> list:
     return rows
 
 
+def force_loop_at_2ms() -> System:
+    """force-case1a with every FMU at the controller's 2 ms (500 Hz), the arm in 4 RK4
+    sub-steps (the single-rate coupling the README compares with the 0.2 ms default)."""
+    system = get("force-case1a").system()
+    system.step = 2e-3
+    system.components["controller"].step_multiple = 1
+    system.components["arm"].parameters["substeps"] = 4
+    return system
+
+
 def realtime_factors(quick: bool) -> list:
     rows = []
-    for name, stop in (("flexlink-pc", 2.0), ("ider-2rpr", 0.05 if quick else 0.2),
-                       ("force-case1a", 0.2 if quick else 1.0)):
-        system = get(name).system()
+    for label, stop in (("flexlink-pc", 2.0), ("ider-2rpr", 0.05 if quick else 0.2),
+                        ("force-case1a", 0.2 if quick else 1.0),
+                        ("force-case1a at 2 ms", 0.4 if quick else 2.0)):
+        system = force_loop_at_2ms() if label.endswith("2 ms") else get(label).system()
         xc.shorten(system, stop)
         results = Master(system.resolve()).run()
-        rows.append({"scenario": name, "step_s": system.step, "simulated_s": system.stop,
+        rows.append({"scenario": label, "step_s": system.step, "simulated_s": system.stop,
                      "realtime_factor": results.info["realtime_factor"],
-                     "target": RTF_TARGETS[name]})
+                     "target": RTF_TARGETS[label]})
     return rows
+
+
+def resident_mb() -> float:
+    """This process's resident set size [MB] (Linux /proc)."""
+    with open("/proc/self/statm") as handle:
+        return int(handle.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 1e6
+
+
+def long_run_memory(steps: int) -> dict:
+    system = get("surface-probe").system()
+    system.stop = steps * system.step
+    samples = []
+
+    def sample(done):
+        samples.append((done, resident_mb()))
+    with tempfile.TemporaryDirectory() as folder:
+        master = Master(system.resolve(), every=1000, stream_to=Path(folder) / "r.csv")
+        results = master.run(progress=sample)
+    tenth = next(mb for done, mb in samples if done >= steps // 10)
+    return {"steps": steps, "rows_written": len(results.time),
+            "rss_at_10_percent_mb": tenth, "rss_at_end_mb": samples[-1][1],
+            "growth_mb": samples[-1][1] - tenth, "wall_time_s": results.info["wall_time_s"]}
 
 
 def ours_vs_ecos(steps: int) -> list:
@@ -225,8 +258,12 @@ def main(argv=None) -> int:
                            "cpus": os.cpu_count(), "processor": platform.processor()}}
     with tempfile.TemporaryDirectory() as folder:
         noop = build_noop(Path(folder))
-        floor = fmi_floor_us(noop, 10 * steps)
-        master = master_us_per_fmu_step(noop, 5 * steps)
+        # Alternated and repeated, the best of each: robust to other load on the machine.
+        floors, masters = [], []
+        for _ in range(3):
+            floors.append(fmi_floor_us(noop, 10 * steps))
+            masters.append(master_us_per_fmu_step(noop, 5 * steps))
+        floor, master = min(floors), min(masters)
     figures["fmi_floor"] = {"floor_us": floor, "master_us_per_fmu_step": master,
                             "ratio": master / floor, "target": 1.2}
     print(f"1. FMI floor (set + doStep + get, do-nothing FMU): {floor:.2f} us; master per FMU "
@@ -259,6 +296,11 @@ def main(argv=None) -> int:
               f"{row['master_us']:.1f}")
     figures["sweep_speedup"] = sweep_speedup()
     print(f"6. sweep speed-up, 2 vs 1 Dask workers: {figures['sweep_speedup']}")
+    figures["long_run_memory"] = long_run_memory(10**5 if args.quick else 10**6)
+    memory = figures["long_run_memory"]
+    print(f"7. {memory['steps']} steps of surface-probe streaming every 1000th row: resident "
+          f"{memory['rss_at_10_percent_mb']:.1f} MB at 10 %, {memory['rss_at_end_mb']:.1f} MB "
+          f"at the end (growth {memory['growth_mb']:+.1f} MB), {memory['wall_time_s']:.0f} s")
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2, default=str))
     return 0

@@ -71,7 +71,7 @@ def test_not_an_ssp_and_entity_expansion_are_refused(tmp_path):
     bomb = ('<?xml version="1.0"?><!DOCTYPE x [<!ENTITY a "aaaaaaaaaa">'
             '<!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">]><x>&b;</x>')
     path = make_zip(tmp_path / "bomb.ssp", {"SystemStructure.ssd": bomb})
-    with pytest.raises(ConfigurationError, match="not valid SSP 1.0"):
+    with pytest.raises(ConfigurationError, match="declares XML entities; refused"):
         with open_ssp(path):
             pass
 

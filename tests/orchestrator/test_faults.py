@@ -1,0 +1,157 @@
+"""Injected faults: every one stops the run cleanly, frees every instance (no temporary
+folder left behind), keeps the results up to the failure and names the component, the
+call and the time. Damaged or unsafe archives are refused before anything is extracted."""
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from orchestrator.errors import ConfigurationError, SimulationError
+from orchestrator.master import Master
+from orchestrator.run import execute
+from orchestrator.system import System
+
+HERE = Path(__file__).resolve().parent
+
+
+def plain_fmu(script: str, out: Path) -> Path:
+    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f",
+                    str(HERE / "test_fmus" / script), "-d", str(out), "--no-external-tool"],
+                   check=True, capture_output=True)
+    return next(out.glob("*.fmu"))
+
+
+@pytest.fixture
+def leftovers():
+    """Asserts at the end that the test left no mcosim temporary folder behind."""
+    before = set(Path(tempfile.gettempdir()).glob("mcosim-*"))
+    yield
+    assert set(Path(tempfile.gettempdir()).glob("mcosim-*")) - before == set()
+
+
+def probe_system(probe_fmu, other: str, stop=0.05) -> System:
+    system = System("faulty", step=0.01, stop=stop)
+    system.add("source", "LineTrajectory", {"length": 0.5})
+    system.add("faulty", other)
+    system.add("probe", str(probe_fmu))
+    system.connect("source.x_d[1]", "probe.u")
+    return system
+
+
+def test_fmu_that_fails_to_instantiate(package_fmus, probe_fmu, tmp_path, leftovers):
+    system = probe_system(probe_fmu, str(plain_fmu("instantiate_fails.py", tmp_path)))
+    with pytest.raises(SimulationError) as raised:
+        Master(system.resolve()).run()
+    assert raised.value.component == "faulty" and raised.value.call == "fmi2Instantiate"
+
+
+def test_python_exception_inside_an_fmu_is_fatal_and_never_called_again(
+        package_fmus, probe_fmu, tmp_path, leftovers):
+    system = probe_system(probe_fmu, str(plain_fmu("step_raises.py", tmp_path)))
+    out = tmp_path / "run"
+    with pytest.raises(SimulationError) as raised:
+        execute(system, out, progress=False)
+    error = raised.value
+    assert (error.component, error.call, error.time) == ("faulty", "fmi2DoStep", 0.02)
+    assert "ZeroDivisionError" in str(error) and "status fatal" in str(error)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "failed" and summary["failed_at_s"] == 0.02
+    assert (out / "results.csv").read_text().count("\n") == 3 + 1  # t = 0, 0.01, 0.02
+
+
+def test_failure_at_initialisation(package_fmus, leftovers):
+    system = System("bad", step=0.01, stop=0.1)
+    system.add("surface", "CompliantSurface", {"k": -5.0})
+    with pytest.raises(SimulationError) as raised:
+        Master(system.resolve()).run()
+    assert raised.value.component == "surface" and raised.value.time == 0.0
+    assert "parameter k = -5.0 is out of range: allowed [0, inf] N/m" in str(raised.value)
+
+
+def test_failure_at_step_k_keeps_the_rows_before(package_fmus, probe_fmu, leftovers):
+    system = System("late", step=0.01, stop=1.0)
+    system.add("probe", str(probe_fmu), {"fail_at": 0.5})
+    with pytest.raises(SimulationError) as raised:
+        Master(system.resolve()).run()
+    assert raised.value.call == "fmi2DoStep" and raised.value.time == pytest.approx(0.5)
+    assert raised.value.results.time[-1] == pytest.approx(0.5)
+
+
+def test_ctrl_c_stops_cleanly_with_the_results_so_far(package_fmus, leftovers):
+    system = System("interrupted", step=1e-3, stop=1.0)
+    system.add("surface", "CompliantSurface")
+
+    def interrupt(done):
+        if done >= 300:
+            raise KeyboardInterrupt
+    with pytest.raises(SimulationError, match="interrupted by the user") as raised:
+        Master(system.resolve()).run(progress=interrupt)
+    assert 300 <= len(raised.value.results.time) - 1 < 1000
+
+
+def lying_fmu(original: Path, target: Path) -> Path:
+    """``original`` with an extra output in its model description that the FMU lacks."""
+    with zipfile.ZipFile(original) as zin, zipfile.ZipFile(target, "w") as zout:
+        for info in zin.infolist():
+            data = zin.read(info.filename)
+            if info.filename == "modelDescription.xml":
+                ghost = ('<ScalarVariable name="ghost" valueReference="999" '
+                         'causality="output" variability="continuous" initial="exact" '
+                         'description="not in the FMU"><Real start="0" unit="m"/>'
+                         '</ScalarVariable>\n</ModelVariables>')
+                data = data.decode().replace("</ModelVariables>", ghost, 1).encode()
+            zout.writestr(info, data)
+    return target
+
+
+def test_a_model_description_that_lies_about_a_variable(package_fmus, tmp_path, leftovers):
+    fmu = lying_fmu(package_fmus["CompliantSurface"], tmp_path / "Lying.fmu")
+    system = System("lies", step=0.01, stop=0.1)
+    system.add("surface", str(fmu))
+    with pytest.raises(SimulationError) as raised:
+        Master(system.resolve()).run()
+    assert raised.value.component == "surface" and raised.value.call == "fmi2GetReal"
+    assert "value reference(s) [999] are not real variables of this FMU" in str(raised.value)
+
+
+def make_zip(path: Path, entries: dict, link: str = None) -> Path:
+    with zipfile.ZipFile(path, "w") as archive:
+        for name, data in entries.items():
+            archive.writestr(name, data)
+        if link:
+            info = zipfile.ZipInfo(link)
+            info.external_attr = (0o120777 << 16)
+            archive.writestr(info, "/etc/passwd")
+    return path
+
+
+@pytest.mark.parametrize("entries, link, words", [
+    ({"../evil.txt": "x", "modelDescription.xml": "<a/>"}, None, "'../evil.txt'"),
+    ({"/abs.txt": "x", "modelDescription.xml": "<a/>"}, None, "'/abs.txt'"),
+    ({"modelDescription.xml": "<a/>"}, "resources/link", "'resources/link'"),
+])
+def test_unsafe_fmu_archives_are_refused_before_extraction(tmp_path, entries, link, words):
+    path = make_zip(tmp_path / "Evil.fmu", entries, link)
+    with pytest.raises(ConfigurationError, match=f"refusing unsafe archive entry {words}"):
+        System("evil", 0.1, 0.1).add("x", str(path)).resolve()
+    assert not (tmp_path.parent / "evil.txt").exists()
+
+
+def test_damaged_and_foreign_files_are_refused(package_fmus, tmp_path):
+    truncated = tmp_path / "Truncated.fmu"
+    truncated.write_bytes(package_fmus["CompliantSurface"].read_bytes()[:50000])
+    text = tmp_path / "Text.fmu"
+    text.write_text("not a zip")
+    bomb = make_zip(tmp_path / "Bomb.fmu", {"modelDescription.xml": (
+        '<?xml version="1.0"?><!DOCTYPE x [<!ENTITY a "aaaaaaaaaa">'
+        '<!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">]><x>&b;</x>')})
+    for path, words in ((truncated, "is not an FMU|damaged FMU"), (text, "not a zip file"),
+                        (bomb, "declares XML entities; refused"),
+                        (tmp_path / "Missing.fmu", "does not exist")):
+        with pytest.raises(ConfigurationError, match=words):
+            System("bad", 0.1, 0.1).add("x", str(path)).resolve()
