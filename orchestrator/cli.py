@@ -152,6 +152,13 @@ def describe(system, scenario=None) -> str:
     for p in system.parameters.values():
         unit = f" {p.unit}" if p.unit else ""
         lines.append(f"  {p.name} = {p.value}{unit}  -> {', '.join(p.targets)}   {p.description}")
+    if system.bonds:
+        lines += ["", "power bonds (--energy-audit):"]
+        for bond in system.bonds.values():
+            size = f" x{bond.size}" if bond.size else ""
+            lines.append(f"  {bond.name}: effort {bond.effort_out} -> {bond.effort_in}, flow "
+                         f"{bond.flow_out} -> {bond.flow_in}{size}; {bond.convention()}"
+                         + (f"   {bond.description}" if bond.description else ""))
     if scenario is not None and scenario.design_parameters:
         lines += ["", "design parameters (--set NAME=VALUE; the build derives values from them):"]
         for p in scenario.design_parameters:
@@ -178,7 +185,8 @@ def _run(system, out, scenario, args) -> int:
     try:
         summary = execute(system, out, scenario.summarize if scenario else None,
                           scenario.plot if scenario else None, progress=not quiet,
-                          record_every=args.record_every)
+                          record_every=args.record_every, energy_audit=args.energy_audit,
+                          coupling_pc=args.coupling_pc)
     except SimulationError as error:
         print(f"mcosim: run failed: {error}", file=sys.stderr)
         print(f"mcosim: results up to the failure are in {Path(out) / 'results.csv'}",
@@ -229,6 +237,15 @@ def cmd_crosscheck(args) -> int:
     rows = crosscheck(names, out, stop=args.stop)
     print(markdown_table(rows))
     print(f"wrote {out / 'crosscheck.csv'}")
+    return 0
+
+
+def cmd_coupling_study(args) -> int:
+    from .coupling_study import contact_study, markdown_table
+    out = Path(args.out or "runs/coupling-study")
+    rows = contact_study(out=out)
+    print(markdown_table(rows))
+    print(f"wrote {out / 'coupling_study.csv'}")
     return 0
 
 
@@ -290,6 +307,12 @@ def _add_run_options(parser, with_out=True) -> None:
     if with_out:
         parser.add_argument("--out", help="output folder (default: runs/NAME)")
         parser.add_argument("--quiet", action="store_true", help="no progress bar or report")
+        parser.add_argument("--energy-audit", action="store_true",
+                            help="audit the energy every declared power bond's coupling "
+                                 "generates (summary.json coupling_energy, a plot)")
+        parser.add_argument("--coupling-pc", action="store_true",
+                            help="a passivity observer and controller at every bond "
+                                 "(implies --energy-audit)")
         parser.add_argument("--record-every", type=int, metavar="N",
                             help="stream every N-th step's row to results.csv in chunks "
                                  "during the run (flat memory for long runs)")
@@ -344,6 +367,11 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("external-env", help="print the environment a non-Python FMI host "
                                             "needs for our FMUs (LD_PRELOAD, PYTHONPATH, ...)")
     p.set_defaults(func=cmd_external_env)
+    p = sub.add_parser("coupling-study", help="the contact coupling's generated energy "
+                                              "against the step, with and without the "
+                                              "coupling PC (force-case2)")
+    p.add_argument("--out", help="output folder (default: runs/coupling-study)")
+    p.set_defaults(func=cmd_coupling_study)
     p = sub.add_parser("export-ssp", help="write a scenario with its FMUs as SSP 1.0")
     p.add_argument("scenario", metavar="SCENARIO")
     p.add_argument("file", metavar="FILE.ssp")

@@ -52,12 +52,17 @@ class Master:
     """Runs a resolved :class:`~orchestrator.system.System` (see the module docstring)."""
 
     def __init__(self, system: System, record: Optional[Sequence[str]] = None,
-                 every: int = 1, stream_to=None):
+                 every: int = 1, stream_to=None, energy_audit: bool = False,
+                 coupling_pc: bool = False):
         if not system.interfaces:
             system.resolve()
         self.system = system
         self.record = record
         self.every, self.stream_to = every, stream_to
+        if (energy_audit or coupling_pc) and not system.bonds:
+            raise ConfigurationError(f"system {system.name!r} declares no power bond to audit")
+        self.energy_audit, self.coupling_pc = energy_audit or coupling_pc, coupling_pc
+        self.audit = None
         interfaces = system.interfaces
         self.names = list(system.components)
         connections = [(split_port(c.source), split_port(c.destination))
@@ -128,6 +133,9 @@ class Master:
             for n in self.order:
                 y[self._slices[n]] = instances[n].get_reals(outs[n])
             recorder.record(y)
+            if self.energy_audit:
+                from .energy_audit import EnergyAudit
+                self.audit = EnergyAudit(self, pc=self.coupling_pc)
             started = wallclock.perf_counter()
             self._loop(instances, ins, outs, y, recorder, progress)
         except (SimulationError, KeyboardInterrupt) as error:
@@ -151,6 +159,9 @@ class Master:
         results.info = dict(order=list(self.order), algorithm=self.system.algorithm,
                             step=self.system.step, wall_time_s=wall,
                             realtime_factor=(simulated / wall) if wall > 0 else None)
+        if self.audit is not None:
+            results.info["coupling_energy"] = self.audit.summary()
+            results.info["coupling_energy_series"] = self.audit.series()
         return results
 
     def _exchange(self, n, instances, ins, outs, y) -> None:
@@ -190,19 +201,22 @@ class Master:
             # only when the base steps reach t_{k+m}; until then its outputs are held.
             deferred = m > 1 and on_old_values
             order.append((instances[n], ins[n], outs[n], self._sources[n], self._slices[n], m,
-                          on_old_values, deferred, n in self.refresh and not jacobi))
+                          on_old_values, deferred, n in self.refresh and not jacobi, n))
         late = [entry for entry in order if entry[7]]
         refresh = [entry for entry in order if entry[8] and not entry[7]]
         held = []  # stepped on the values at t_n; published together
         report_every = max(1, self.n_steps // 200)
+        audit = self.audit
         for k in range(self.n_steps):
             t = k * h
-            for instance, inp, out, src, where, m, on_old_values, deferred, _ in order:
+            for instance, inp, out, src, where, m, on_old_values, deferred, _, n in order:
                 if k % m:
                     continue
                 if held and not on_old_values:
                     self._publish(held, y)
                 np.take(y, src, out=inp.values)
+                if audit is not None:
+                    audit.before_step(n, inp.values, out.values)
                 instance.set_reals(inp)
                 instance.do_step(t, m * h)
                 if deferred:
@@ -212,18 +226,20 @@ class Master:
                 else:
                     y[where] = instance.get_reals(out)
             self._publish(held, y)
-            for instance, inp, out, src, where, m, _, _, refreshed in late:
+            for instance, inp, out, src, where, m, _, _, refreshed, _ in late:
                 if (k + 1) % m == 0:
                     if refreshed:
                         np.take(y, src, out=inp.values)
                         instance.set_reals(inp)
                         instance.get_reals(out)
                     y[where] = out.values
-            for instance, inp, out, src, where, m, _, _, _ in refresh:
+            for instance, inp, out, src, where, m, _, _, _, _ in refresh:
                 if k % m == 0:
                     np.take(y, src, out=inp.values)
                     instance.set_reals(inp)
                     y[where] = instance.get_reals(out)
+            if audit is not None:
+                audit.end_step(k)
             recorder.record(y)
             if progress is not None and (k + 1) % report_every == 0:
                 progress(k + 1)

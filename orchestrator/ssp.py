@@ -9,7 +9,7 @@ name :data:`PARAMETER_SET`, so that a tool that applies one named set, as ecos d
 experiment, and the SSD ``Units``. What SSP 1.0 has no element for (the communication
 step, the master algorithm, per-component step multiples, the parameters that follow the
 step, the system-level parameters with their targets, the scenario name and its design
-parameters) goes into one ``ssc:Annotation`` of type :data:`ANNOTATION_TYPE`, which
+parameters, the power bonds) goes into one ``ssc:Annotation`` of type :data:`ANNOTATION_TYPE`, which
 other tools ignore. Bindings from external ``.ssv`` files and parameter mappings are
 refused on reading (not silently dropped).
 
@@ -148,6 +148,14 @@ def _write_annotation(sys_el, system: System) -> None:
             p_el.set("description", p.description)
         for target in p.targets:
             etree.SubElement(p_el, f"{{{MCOSIM}}}Target").text = target
+    for bond in system.bonds.values():
+        b_el = etree.SubElement(settings, f"{{{MCOSIM}}}Bond", name=bond.name,
+                                effortOut=bond.effort_out, effortIn=bond.effort_in,
+                                flowOut=bond.flow_out, flowIn=bond.flow_in, into=bond.into)
+        if bond.size is not None:
+            b_el.set("size", str(bond.size))
+        if bond.description:
+            b_el.set("description", bond.description)
 
 
 def validate_ssd(root) -> None:
@@ -244,6 +252,12 @@ def read_ssd(text: bytes, folder: Path) -> System:
         for target in system.step_targets:
             component, variable = split_port(target)
             system.components[component].parameters.pop(variable, None)
+        for b_el in run.findall("mc:Bond", NS):
+            size = b_el.get("size")
+            system.bond(b_el.get("name"), (b_el.get("effortOut"), b_el.get("effortIn")),
+                        (b_el.get("flowOut"), b_el.get("flowIn")),
+                        int(size) if size else None, b_el.get("into", "effort"),
+                        b_el.get("description", ""))
     return system
 
 

@@ -51,6 +51,51 @@ class SystemParameter:
     description: str = ""
 
 
+BOND_DIRECTIONS = ("effort", "flow")
+
+
+@dataclass(frozen=True)
+class Bond:
+    """A power bond between two components: an effort going one way and the matching flow
+    going the other.
+
+    The *effort side* outputs the effort ``effort_out`` and takes the flow ``flow_in``;
+    the *flow side* outputs the flow ``flow_out`` and takes the effort ``effort_in``. The
+    power is ``P = e . v`` (a dot product over ``size`` elements ``x[1..size]``, or one
+    scalar when ``size`` is None), counted positive *into* the side named by ``into``
+    (``"effort"``: e.g. into a contact that outputs its force; ``"flow"``: e.g. into a
+    plant that outputs its velocity).
+    """
+
+    name: str
+    effort_out: str  # "component.output" of the effort side
+    effort_in: str   # "component.input" of the flow side
+    flow_out: str    # "component.output" of the flow side
+    flow_in: str     # "component.input" of the effort side
+    size: Optional[int] = None
+    into: str = "effort"
+    description: str = ""
+
+    @property
+    def effort_side(self) -> str:
+        return split_port(self.effort_out)[0]
+
+    @property
+    def flow_side(self) -> str:
+        return split_port(self.flow_out)[0]
+
+    def elements(self, reference: str) -> List[str]:
+        """The port names of ``reference`` (``comp.x`` -> ``x[1..size]`` or ``x``)."""
+        port = split_port(reference)[1]
+        return [port] if self.size is None else [f"{port}[{i}]" for i in range(1, self.size + 1)]
+
+    def convention(self) -> str:
+        """The sign convention in words."""
+        side = self.effort_side if self.into == "effort" else self.flow_side
+        return (f"P = {split_port(self.effort_out)[1]} . {split_port(self.flow_out)[1]}, "
+                f"positive into {side}")
+
+
 def split_port(reference: str) -> Tuple[str, str]:
     """``"comp.var[1]"`` -> ``("comp", "var[1]")`` (component names contain no dot)."""
     component, dot, variable = reference.partition(".")
@@ -93,6 +138,7 @@ class System:
         self.design: Dict[str, float] = {}  # design parameters the scenario was built with
         self.step_targets: List[str] = []  # component parameters that follow the step
         self.fmi_version = 2  # the FMI version our FMU types are built as
+        self.bonds: Dict[str, Bond] = {}
 
     # ------------------------------------------------------------------ building
     def add(self, name: str, fmu: str, parameters: Optional[Dict[str, object]] = None,
@@ -172,6 +218,35 @@ class System:
             self.interfaces[name] = new
         return self
 
+    def bond(self, name: str, effort: Tuple[str, str], flow: Tuple[str, str],
+             size: Optional[int] = None, into: str = "effort",
+             description: str = "") -> "System":
+        """Declare the power bond ``name`` (see :class:`Bond`).
+
+        ``effort`` is ``(effort side's output, flow side's input)``, ``flow`` is
+        ``(flow side's output, effort side's input)``, e.g. for a contact
+        ``effort=("surface.f", "arm.f_ext"), flow=("arm.v", "surface.v"), size=3``.
+        """
+        if name in self.bonds:
+            raise ConfigurationError(f"bond {name!r} is already declared")
+        if into not in BOND_DIRECTIONS:
+            raise ConfigurationError(f"bond {name!r}: into = {into!r} is not one of: "
+                                     f"{', '.join(BOND_DIRECTIONS)}")
+        if size is not None and (int(size) != size or size < 1):
+            raise ConfigurationError(f"bond {name!r}: size = {size} must be an integer >= 1")
+        (effort_out, effort_in), (flow_out, flow_in) = effort, flow
+        for reference in (effort_out, effort_in, flow_out, flow_in):
+            split_port(reference)
+        bond = Bond(name, effort_out, effort_in, flow_out, flow_in, size, into, description)
+        if split_port(flow_in)[0] != bond.effort_side or split_port(effort_in)[0] != bond.flow_side:
+            raise ConfigurationError(
+                f"bond {name!r}: the effort's source ({bond.effort_side}) must take the flow "
+                f"and the flow's source ({bond.flow_side}) must take the effort")
+        if bond.effort_side == bond.flow_side:
+            raise ConfigurationError(f"bond {name!r} joins {bond.effort_side} to itself")
+        self.bonds[name] = bond
+        return self
+
     def bind_step(self, target: str) -> "System":
         """Make the component parameter ``target`` (e.g. a sample time) follow the step of
         its component (the base step times its ``step_multiple``)."""
@@ -234,6 +309,15 @@ class System:
                     f"input {c.destination} is connected twice (from {sources[c.destination]} "
                     f"and {c.source})")
             sources[c.destination] = c.source
+        for bond in self.bonds.values():
+            for reference, causality in ((bond.effort_out, "output"), (bond.effort_in, "input"),
+                                         (bond.flow_out, "output"), (bond.flow_in, "input")):
+                component = split_port(reference)[0]
+                for element in bond.elements(reference):
+                    try:
+                        self._port(f"{component}.{element}", causality)
+                    except ConfigurationError as error:
+                        raise ConfigurationError(f"bond {bond.name!r}: {error}") from None
         return self
 
     def _settable(self, reference: str, connected) -> None:

@@ -86,6 +86,9 @@ def build(name: str, pc: str, controller: str, **values) -> System:
                  ("source.v_d", "twoport.v_left"), ("plant.v_a", "twoport.v_right"),
                  ("twoport.f_right", "plant.tau"), ("twoport.f_left", "source.f_fb")):
         system.connect(a, b)
+    system.bond("hub", effort=("twoport.f_right", "plant.tau"),
+                flow=("plant.v_a", "twoport.v_right"), into="flow",
+                description="hub torque into the link (energy in N m^2: L times joules)")
     return system
 
 

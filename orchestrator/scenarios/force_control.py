@@ -67,6 +67,8 @@ def build(name: str) -> System:
             ("tau", "controller.tau", "arm.tau"), ("x", "arm.x", "surface.x"),
             ("v", "arm.v", "surface.v"), ("f_ext", "surface.f", "arm.f_ext")):
         system.connect_vector(source, destination, 3)
+    system.bond("contact", effort=("surface.f", "arm.f_ext"), flow=("arm.v", "surface.v"),
+                size=3, into="effort", description="the end effector pushes the surface")
     system.parameter("lambda1", 200.0, ["controller.lambda1"], "1/s", "position gain")
     system.parameter("lambda2", 0.2, ["controller.lambda2"], "1/kg", "integral force gain")
     system.parameter("kD", 400.0, ["controller.kD"], "kg/s", "damping gain")

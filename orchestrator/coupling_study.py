@@ -1,0 +1,98 @@
+"""How the step of the contact coupling sets the energy it generates, and what the coupling
+PC does about it (``mcosim coupling-study``).
+
+On ``force-case2`` (free motion into the stiff plane, ``k = 1e5 N/m``, contact and loss of
+contact), the base step ``h`` of the arm-surface coupling is varied while the controller
+keeps sampling at about 2 ms (``m h`` with ``m = round(2 ms / h)``). For each step the
+energy audit of the ``contact`` bond gives the largest energy the coupling had generated
+at any time, relative to the contact work (the peak elastic energy stored in the
+surface). The *critical step* is the first step of the grid at which that ratio exceeds
+1 % (or the run goes unstable). At the grid step nearest 1.5 times the critical step the
+run is repeated with the coupling PC, and both are compared with a fine-step reference
+(peak normal force, final position).
+"""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import List, Optional, Sequence
+
+from .errors import SimulationError
+from .master import Master
+from .scenarios import get
+
+SCENARIO = "force-case2"
+CONTROLLER_PERIOD = 2e-3
+STEPS = (1e-4, 2e-4, 2.5e-4, 4e-4, 5e-4, 1e-3, 2e-3)
+REFERENCE_STEP = 5e-5
+THRESHOLD = 0.01
+COLUMNS = ("case", "step_s", "coupling_pc", "status", "max_generated_J", "final_generated_J",
+           "contact_work_J", "max_generated_over_work", "peak_normal_force_N",
+           "force_error_N", "final_x_m", "x_error_m")
+
+
+def contact_run(step: float, coupling_pc: bool = False, stop: float = 1.5) -> dict:
+    """One run of the study at base step ``step`` (the nearest dividing the controller's
+    period); the figures of :data:`COLUMNS`."""
+    system = get(SCENARIO).system()
+    multiple = max(1, round(CONTROLLER_PERIOD / step))
+    system.step, system.stop = CONTROLLER_PERIOD / multiple, stop
+    system.components["controller"].step_multiple = multiple
+    status = "ok"
+    try:
+        results = Master(system.resolve(), energy_audit=True, coupling_pc=coupling_pc).run()
+    except SimulationError as error:
+        results, status = error.results, f"failed: {str(error).splitlines()[0]}"
+    audit = results.info["coupling_energy"]["contact"]
+    work = float(results["surface.stored_energy"].max())
+    return {"step_s": system.step, "coupling_pc": coupling_pc, "status": status,
+            "max_generated_J": audit["max_cumulative_generated"],
+            "final_generated_J": audit["generated"], "contact_work_J": work,
+            "max_generated_over_work": audit["max_cumulative_generated"] / work,
+            "peak_normal_force_N": float(results["surface.f[1]"].max()),
+            "final_x_m": float(results["arm.x[1]"][-1])}
+
+
+def contact_study(steps: Sequence[float] = STEPS, stop: float = 1.5,
+                  out: Optional[Path] = None) -> List[dict]:
+    """The study's rows (reference, the step grid, the critical step, 1.5 times it with
+    and without the PC); written to ``out/coupling_study.csv`` if ``out`` is given."""
+    reference = dict(case="reference", **contact_run(REFERENCE_STEP, stop=stop))
+    rows = [reference]
+    critical = None
+    for step in steps:
+        row = dict(case="grid", **contact_run(step, stop=stop))
+        rows.append(row)
+        if critical is None and (row["status"] != "ok"
+                                 or row["max_generated_over_work"] > THRESHOLD):
+            critical = row
+            row["case"] = "critical"
+    if critical is not None:
+        larger = 1.5 * critical["step_s"]
+        for pc in (False, True):
+            rows.append(dict(case="1.5 x critical", **contact_run(larger, pc, stop)))
+    for row in rows:
+        row["force_error_N"] = row["peak_normal_force_N"] - reference["peak_normal_force_N"]
+        row["x_error_m"] = row["final_x_m"] - reference["final_x_m"]
+    if out is not None:
+        path = Path(out) / "coupling_study.csv"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "w", newline="") as handle:
+            writer = csv.DictWriter(handle, fieldnames=COLUMNS)
+            writer.writeheader()
+            writer.writerows({c: row[c] for c in COLUMNS} for row in rows)
+    return rows
+
+
+def markdown_table(rows: Sequence[dict]) -> str:
+    lines = ["| case | step | coupling PC | status | max generated / contact work | "
+             "generated at the end | peak normal force (error) | final x error |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(
+            f"| {r['case']} | {r['step_s'] * 1e3:g} ms | {'on' if r['coupling_pc'] else 'off'} "
+            f"| {r['status']} | {r['max_generated_over_work']:.2%} "
+            f"({r['max_generated_J']:.3g} J of {r['contact_work_J']:.3g} J) "
+            f"| {r['final_generated_J']:.2g} J | {r['peak_normal_force_N']:.2f} N "
+            f"({r['force_error_N']:+.2f}) | {r['x_error_m']:+.2g} m |")
+    return "\n".join(lines)
