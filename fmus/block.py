@@ -33,8 +33,10 @@ What this class guarantees, whatever the FMI version:
   2.0: ``fmi2Discard``, the only failure pythonfmu lets Python return; FMI 3.0:
   ``fmi3Error``); the instance stays valid and can be terminated and freed. A failure is
   permanent for the instance (every later step is refused; outputs keep their last valid
-  values); instantiate a new one. Parameters are ``fixed``: setting one after
-  initialisation is such a failure.
+  values, also when the failure is an output that came out NaN or infinite); instantiate
+  a new one. Parameters are ``fixed``: setting one after initialisation is such a
+  failure. An error the model raises in its own terms is logged with the parameters and
+  inputs behind it (those of extreme magnitude, else the inputs and the parameters set).
 
 The FMI adapters (:class:`fmus.slave.CosimSlave`, :class:`fmus.slave3.CosimSlave3`)
 supply the variable objects (:meth:`CosimBlock.declare_variable`), the FMI callbacks and
@@ -118,6 +120,7 @@ class CosimBlock:
         self._inputs: List[str] = []
         self._outputs: List[str] = []
         self._dependencies: Dict[str, tuple] = {}
+        self._starts: Dict[str, object] = {}
         # Real variables by value reference, for the batched get and set of the adapters.
         self._real_getters: Dict[int, Callable] = {}
         self._real_setters: Dict[int, Callable] = {}
@@ -149,6 +152,7 @@ class CosimBlock:
     def _register(self, name, start, causality, variability, description, unit,
                   minimum=None, maximum=None, kind="real", choices=None):
         self.v[name] = start
+        self._starts[name] = start
 
         def getter(key=name):
             return self.v[key]
@@ -308,8 +312,48 @@ class CosimBlock:
         raise NotImplementedError
 
     def _fail(self, call: str, error: Exception) -> None:
-        self.failure = f"{call}: {error}"
+        text = str(error) if isinstance(error, InvalidValue) else \
+            f"{type(error).__name__}: {error} ({self._context()})"
+        self.failure = f"{call}: {text}"
         self.log_error(f"{self.instance_name}: {self.failure}")
+
+    def _context(self) -> str:
+        """The parameters and inputs behind an error the model raised in its own terms:
+        those far outside any usual magnitude if there are, else the inputs and the
+        parameters set away from their defaults (at most eight)."""
+        names = [n for n in self._ranges if n not in self._outputs]
+        unusual = [n for n in names if isinstance(self.v[n], float) and (
+            not math.isfinite(self.v[n]) or not 1e-100 <= abs(self.v[n]) <= 1e100)
+            and self.v[n] != 0.0]
+        if unusual:
+            label, shown = "values far outside the usual range", unusual
+        else:
+            changed = [n for n in names if n not in self._inputs and self.v[n] != self._starts[n]]
+            label, shown = "inputs and parameters set", self._inputs + changed
+        listed = ", ".join(f"{n} = {self.v[n]:.6g}" if isinstance(self.v[n], float)
+                           else f"{n} = {self.v[n]!r}" for n in shown[:8])
+        return f"{label}: {listed}{', ...' if len(shown) > 8 else ''}" if shown else \
+            "with the default parameters"
+
+    def _evaluate_outputs(self) -> None:
+        """:meth:`compute_outputs`, all or nothing: if it raises, or an output comes out
+        NaN or infinite (finite but huge inputs or parameters overflow), the outputs keep
+        their last values and the error names the outputs and their causes."""
+        values, outputs = self.v, self._outputs
+        saved = [values[n] for n in outputs]
+        try:
+            self.compute_outputs()
+            if not math.isfinite(sum(values[n] for n in outputs)):
+                bad = [n for n in outputs if not math.isfinite(values[n])]
+                if bad:
+                    raise InvalidValue(
+                        f"output {bad[0]} = {values[bad[0]]} is not finite"
+                        + (f" (and {len(bad) - 1} more)" if len(bad) > 1 else "")
+                        + f" ({self._context()})")
+        except Exception:
+            for name, value in zip(outputs, saved):
+                values[name] = value
+            raise
 
     def _guarded(self, call: str, action: Callable[[], None]) -> bool:
         if self.failure is not None:
@@ -328,7 +372,7 @@ class CosimBlock:
             self._check_parameter_ranges()
             self.build_component()
             self._parameters_changed = False
-        self.compute_outputs()
+        self._evaluate_outputs()
         self._outputs_stale = False
 
     # ------------------------------------------------------------------ life cycle
@@ -384,6 +428,6 @@ class CosimBlock:
             # per step (e.g. a passivity observer) commits the sample last evaluated.
             self.advance(current_time, step_size)
             self.time = current_time + step_size
-            self.compute_outputs()
+            self._evaluate_outputs()
             self._outputs_stale = False
         return self._guarded(f"{self.FMI}DoStep at t = {current_time:.9g} s", step)

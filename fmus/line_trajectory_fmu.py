@@ -49,6 +49,7 @@ class LineTrajectory(CosimSlave):
                     "Energy delivered by the source: integral of f_fb . v_d (f_fb held)")
         self.trajectory = None
         self.meter = None
+        self.evaluated_at = self.v_d = None
 
     def build_component(self):
         kind = self.v["profile"]
@@ -64,15 +65,20 @@ class LineTrajectory(CosimSlave):
         self.trajectory = LineModel(self.vector("x_start", COORDINATES),
                                     self.vector("direction", COORDINATES), profile)
         self.meter = VirtualEnergyMeter(COORDINATES)
+        self.evaluated_at = None
 
     def compute_outputs(self):
-        path = self.trajectory.profile.evaluate(self.time)
-        x_d, v_d, a_d, j_d = self.trajectory.along(path)
-        s, s_dot = path[0], path[1]
-        for name, value in (("x_d", x_d), ("v_d", v_d), ("a_d", a_d), ("j_d", j_d)):
-            self.set_vector(name, value)
-        self.v["s"], self.v["s_dot"] = float(s), float(s_dot)
-        self.v["virtual_power"] = self.meter.power(self.finite_input("f_fb", COORDINATES), v_d)
+        # The trajectory depends on time alone: evaluated once per instant, however often
+        # a new f_fb asks for the virtual power.
+        if self.evaluated_at != self.time:
+            path = self.trajectory.profile.evaluate(self.time)
+            x_d, self.v_d, a_d, j_d = self.trajectory.along(path)
+            for name, value in (("x_d", x_d), ("v_d", self.v_d), ("a_d", a_d), ("j_d", j_d)):
+                self.set_vector(name, value)
+            self.v["s"], self.v["s_dot"] = float(path[0]), float(path[1])
+            self.evaluated_at = self.time
+        self.v["virtual_power"] = self.meter.power(self.finite_input("f_fb", COORDINATES),
+                                                   self.v_d)
         self.v["virtual_energy"] = self.meter.energy
 
     def advance(self, t, h):

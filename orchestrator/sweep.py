@@ -34,6 +34,7 @@ import json
 import logging
 import numbers
 import shutil
+import sys
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Dict, Iterator, List, Optional, Sequence
@@ -187,6 +188,20 @@ def run_one(scenario_name: str, values: Dict[str, object], stop: Optional[float]
 
 # ---------------------------------------------------------------------- the sweep
 @contextmanager
+def _without_fmu_resources() -> Iterator[None]:
+    """``sys.path`` without the resource folders that pythonfmu put in front of it when
+    this process instantiated FMUs (a folder holding ``slavemodule.txt``). Worker
+    processes start with their parent's ``sys.path``; with such a folder first they would
+    import the FMU's bundled ``fmus`` package instead of this one."""
+    saved = list(sys.path)
+    sys.path[:] = [p for p in saved if not (Path(p or ".") / "slavemodule.txt").is_file()]
+    try:
+        yield
+    finally:
+        sys.path[:] = saved
+
+
+@contextmanager
 def _client(workers: int, scheduler: Optional[str]) -> Iterator:
     from dask.distributed import Client, LocalCluster
 
@@ -194,9 +209,10 @@ def _client(workers: int, scheduler: Optional[str]) -> Iterator:
         with Client(scheduler) as client:
             yield client
         return
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
-            Client(cluster) as client:
+    with _without_fmu_resources():
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR)
+    with cluster, Client(cluster) as client:
         yield client
 
 
@@ -262,6 +278,7 @@ def sweep(scenario_name: str, grid: Dict[str, list], out, workers: int = 2,
     check_grid(scenario, grid, stop)
     points = grid_runs(grid)
     out = Path(out).resolve()
+    out.mkdir(parents=True, exist_ok=True)  # even if every run fails before writing
     rows: List[Optional[dict]] = [None] * len(points)
     with _client(int(workers), scheduler) as client:
         futures = {client.submit(run_one, scenario_name, values, stop,

@@ -53,6 +53,7 @@ from .payload import Payload
 #: Stability limit of classical RK4 on the negative real axis (``|1 + z + z^2/2 + z^3/6 +
 #: z^4/24| <= 1`` for ``-2.785 <= z <= 0``).
 RK4_REAL_STABILITY = 2.785
+MAX_SUBSTEPS = 10000  # RK4 sub-steps per step at most (beyond: refused, never a hang)
 
 _R_3E = np.array(gen.R_3E, dtype=float)
 _EMPTY_PAYLOAD = (0.0,) * 10
@@ -313,6 +314,11 @@ class AnthropomorphicArm:
                 raise ValueError(f"{name} = {list(values)} is not finite")
         limit = self.substep_limit
         if h > substeps * limit:
+            if h > MAX_SUBSTEPS * limit:
+                raise ValueError(
+                    f"the joint friction (viscous Dv = {list(self._dv)}, static Ds = "
+                    f"{list(self._ds)}) needs {math.ceil(h / limit)} RK4 sub-steps for a "
+                    f"step of {h:g} s (at most {MAX_SUBSTEPS}): lower Ds or Dv or the step")
             substeps = math.ceil(h / limit)
         try:
             state = self._rk4(q1, q2, q3, v1, v2, v3, tau, f, h / substeps, substeps)
@@ -357,11 +363,17 @@ class AnthropomorphicArm:
             angles = np.radians(np.arange(-180.0, 180.0, 10.0))
             k = self._k["mass_matrix"]
             stack = np.array([gen.mass_matrix((0.0, a, b), k) for a in angles for b in angles])
-            scale = 1.0 / np.sqrt(np.asarray(self._dv) + np.asarray(self._ds) / self._vs)
-            # lambda_max(B^-1 D) = 1 / lambda_min(D^-1/2 B D^-1/2)
-            scaled = stack * scale[None, :, None] * scale[None, None, :]
-            rate = 1.0 / float(np.min(np.linalg.eigvalsh(scaled)[:, 0]))
-            self._substep_limit = 0.8 * RK4_REAL_STABILITY / rate
+            damping = np.asarray(self._dv) + np.asarray(self._ds) / self._vs
+            if np.all(damping > 0.0):
+                # lambda_max(B^-1 D) = 1 / lambda_min(D^-1/2 B D^-1/2)
+                scale = 1.0 / np.sqrt(damping)
+                scaled = stack * scale[None, :, None] * scale[None, None, :]
+                rate = 1.0 / float(np.min(np.linalg.eigvalsh(scaled)[:, 0]))
+            else:  # a frictionless joint: lambda_max(D^1/2 B^-1 D^1/2), no division by D
+                root = np.sqrt(damping)
+                inverse = np.linalg.inv(stack) * root[None, :, None] * root[None, None, :]
+                rate = float(np.max(np.linalg.eigvalsh(inverse)[:, -1]))
+            self._substep_limit = 0.8 * RK4_REAL_STABILITY / rate if rate > 0.0 else math.inf
         return self._substep_limit
 
     def max_stable_substep(self, q) -> float:

@@ -13,7 +13,8 @@ from pathlib import Path
 
 from orchestrator.sweep import grid_runs, sweep
 
-STOP = 10.0  # s of simulated time per run (about 4 s of wall time each here)
+STOP = 20.0  # s of simulated time per run (about 3 s of wall time each here): long
+# enough that the cluster's start-up (a few seconds) does not dominate the ratio
 GRID = {"Kp": [25.0, 30.0], "Kd": [6.0, 8.0]}
 
 

@@ -139,3 +139,22 @@ def test_design_parameters_go_to_the_build_the_others_to_the_resolved_system(pac
     assert system.component_parameters()["pd"]["Kd"] == 6.0
     assert system.component_parameters()["plant"]["zeta"] == 0.02
     assert system.stop == 0.5 and system.interfaces
+
+
+def test_workers_ignore_fmu_resource_folders_on_the_parents_path(package_fmus, tmp_path):
+    """pythonfmu puts each instantiated FMU's resources folder first on sys.path; worker
+    processes inherit sys.path, and would then import an FMU's bundled ``fmus`` package
+    (without FMU_SCRIPTS) instead of the package's (regression: every run failed)."""
+    import sys
+    from orchestrator.sweep import sweep
+    resources = tmp_path / "resources"
+    (resources / "fmus").mkdir(parents=True)
+    (resources / "fmus" / "__init__.py").write_text('"""A bundled copy."""\n')
+    (resources / "slavemodule.txt").write_text("x")
+    sys.path.insert(0, str(resources))
+    try:
+        rows = sweep("surface-probe", {"stiffness": [1e5]}, tmp_path / "out", workers=1,
+                     progress=False, stop=0.1)
+    finally:
+        sys.path.remove(str(resources))
+    assert rows[0]["status"] == "ok", rows[0]["error"]
