@@ -203,17 +203,24 @@ def _without_fmu_resources() -> Iterator[None]:
 
 @contextmanager
 def _client(workers: int, scheduler: Optional[str]) -> Iterator:
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
 
     if scheduler is not None:
         with Client(scheduler) as client:
             yield client
         return
-    with _without_fmu_resources():
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
-    with cluster, Client(cluster) as client:
+    with local_cluster(workers) as cluster, Client(cluster) as client:
         yield client
+
+
+def local_cluster(workers: int):
+    """A Dask ``LocalCluster`` of ``workers`` single-threaded worker processes, started
+    without FMU resource folders on their path (see :func:`_without_fmu_resources`)."""
+    from dask.distributed import LocalCluster
+
+    with _without_fmu_resources():
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            dashboard_address=None, silence_logs=logging.ERROR)
 
 
 def write_table(rows: List[dict], path) -> Path:

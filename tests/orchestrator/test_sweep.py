@@ -59,9 +59,8 @@ def test_sweep_rows_match_direct_runs_bit_for_bit(package_fmus, tmp_path, capsys
 
 @pytest.fixture
 def scheduler():
-    from dask.distributed import LocalCluster
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster:
+    from orchestrator.sweep import local_cluster
+    with local_cluster(2) as cluster:
         yield cluster.scheduler_address
 
 
