@@ -224,19 +224,6 @@ def test_ecos_applies_the_one_named_parameter_set_and_a_wrong_name_is_caught(run
         xc.run_ecospy(r.ssp, r.system, parameter_set="surface")
 
 
-def test_ecos_command_line_without_the_environment_crashes(runs, tmp_path):
-    _ecos_or_skip()
-    r = runs("surface-probe")
-    env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONPATH")}
-    env["LD_LIBRARY_PATH"] = external_environment().get("LD_LIBRARY_PATH", "")
-    proc = subprocess.run([str(xc.ecos_executable()), "simulate", "--path", str(r.ssp),
-                           "--stepSize", "0.001", "--stopTime", "0.0105", "--parameterSet",
-                           PARAMETER_SET], cwd=tmp_path, env=env,
-                          capture_output=True, text=True, timeout=120)
-    # Here a segmentation fault (-11): the FMU library finds no libpython in the process.
-    assert proc.returncode != 0 or "Wrote CSV" not in proc.stdout + proc.stderr
-
-
 def test_an_ecos_log_with_a_failed_instantiation_fails_despite_exit_0(runs, tmp_path,
                                                                        monkeypatch):
     r = runs("surface-probe")

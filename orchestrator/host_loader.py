@@ -1,0 +1,84 @@
+"""The FMI 2.0 loader library that lets non-Python hosts load our FMUs without help.
+
+pythonfmu's library calls the Python C API without linking libpython, so a host process
+without libpython crashes at its first call (and one with libpython needs the right
+``PYTHONPATH``). When a C compiler is at hand on Linux, :func:`install` compiles
+``native/fmi2_loader.c`` and makes it the FMU's ``binaries/linux64/<id>.so``: pythonfmu's
+library moves next to it as ``<id>_pythonfmu.so``, and ``resources/mcosim_host.txt``
+records this install's shared libpython and the ``PYTHONPATH`` its packages need. In
+``fmi2Instantiate`` the loader (outside a Python process) loads that libpython globally,
+sets ``PYTHONPATH`` unless the host set one, loads pythonfmu's library and forwards every
+call; if libpython or the library cannot be loaded it logs why and returns NULL. Python
+hosts are unaffected (the loader sees the running interpreter and only forwards).
+
+Without a compiler (or on another platform) the FMU keeps pythonfmu's library as built:
+non-Python hosts then need the environment of ``mcosim external-env``.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Optional
+
+SOURCE = Path(__file__).resolve().parent / "native" / "fmi2_loader.c"
+HOST_FILE = "resources/mcosim_host.txt"
+
+
+def compiler() -> Optional[str]:
+    """The C compiler the loader is built with (``$CC``, else cc or gcc), or None."""
+    for candidate in (os.environ.get("CC"), "cc", "gcc"):
+        if candidate and shutil.which(candidate):
+            return shutil.which(candidate)
+    return None
+
+
+def loader_available() -> bool:
+    """True when :func:`install` can add the loader here (Linux, a compiler, a shared
+    libpython)."""
+    from .errors import ConfigurationError
+    from .external_env import libpython_path
+    if not sys.platform.startswith("linux") or compiler() is None or not SOURCE.is_file():
+        return False
+    try:
+        libpython_path()
+    except ConfigurationError:
+        return False
+    return True
+
+
+def host_file_text() -> str:
+    """``mcosim_host.txt``: this install's libpython, then the ``PYTHONPATH`` it needs."""
+    from .external_env import libpython_path
+    paths = dict.fromkeys([sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]])
+    return f"{libpython_path()}\n{os.pathsep.join(paths)}\n"
+
+
+def install(fmu: Path, identifier: str) -> None:
+    """Put the loader into the FMI 2.0 FMU ``fmu`` (built by pythonfmu) in place."""
+    fmu = Path(fmu)
+    binary = f"binaries/linux64/{identifier}.so"
+    with tempfile.TemporaryDirectory(prefix="mcosim-loader-") as temp:
+        loader = Path(temp) / f"{identifier}.so"
+        result = subprocess.run([compiler(), "-shared", "-fPIC", "-O2", "-o", str(loader),
+                                 str(SOURCE), "-ldl"], capture_output=True, text=True)
+        if result.returncode != 0:
+            from .fmu_build import BuildError
+            raise BuildError(f"compiling the FMU loader failed:\n{result.stderr}")
+        rebuilt = Path(temp) / fmu.name
+        with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(rebuilt, "w",
+                                                         zipfile.ZIP_DEFLATED) as zout:
+            for info in zin.infolist():
+                data = zin.read(info.filename)
+                if info.filename == binary:
+                    zout.writestr(f"binaries/linux64/{identifier}_pythonfmu.so", data)
+                elif info.filename != HOST_FILE:
+                    zout.writestr(info, data)
+            zout.write(loader, binary)
+            zout.writestr(HOST_FILE, host_file_text())
+        os.replace(rebuilt, fmu)

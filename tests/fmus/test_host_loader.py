@@ -1,0 +1,76 @@
+"""The FMI 2.0 loader (orchestrator/host_loader.py) in a non-Python host, the ecos command
+line: no environment needed; a libpython that cannot be loaded gives a NULL instance with
+the reason logged, not a crash."""
+import os
+import subprocess
+import zipfile
+
+import numpy as np
+import pytest
+
+from orchestrator import crosscheck as xc
+from orchestrator import host_loader
+from orchestrator.external_env import external_environment
+from orchestrator.scenarios import get
+from orchestrator.ssp import PARAMETER_SET, write_ssp
+from orchestrator.system import System
+
+pytestmark = pytest.mark.skipif(not host_loader.loader_available(),
+                                reason="no C compiler or shared libpython: no loader")
+
+
+def ecos(ssp, folder, env):
+    try:
+        executable = xc.ecos_executable()
+    except xc.ToolUnavailable as error:
+        pytest.skip(f"ecos cannot be used here: {error}")
+    return subprocess.run([str(executable), "simulate", "--path", str(ssp), "--stepSize",
+                           "0.001", "--stopTime", "0.0105", "--parameterSet", PARAMETER_SET,
+                           "--logLevel", "debug"], cwd=folder, env=env, capture_output=True,
+                          text=True, timeout=120)
+
+
+def bare_environment():
+    """No LD_PRELOAD, no PYTHONPATH: only what ecos itself needs (libtbb)."""
+    env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONPATH")}
+    env["LD_LIBRARY_PATH"] = external_environment().get("LD_LIBRARY_PATH", "")
+    return env
+
+
+def test_the_fmu_carries_the_loader(package_fmus):
+    with zipfile.ZipFile(package_fmus["CompliantSurface"]) as archive:
+        names = set(archive.namelist())
+        host = archive.read(host_loader.HOST_FILE).decode().splitlines()
+    assert {"binaries/linux64/CompliantSurface.so",
+            "binaries/linux64/CompliantSurface_pythonfmu.so"} <= names
+    assert ".so" in host[0] and os.path.isfile(host[0])  # this install's libpython
+
+
+def test_a_non_python_host_needs_no_environment(package_fmus, tmp_path):
+    system = get("surface-probe").system()
+    system.stop = 0.01
+    ssp = write_ssp(system.resolve(), tmp_path / "probe.ssp")
+    bare = ecos(ssp, tmp_path, bare_environment())
+    assert bare.returncode == 0 and "error" not in (bare.stdout + bare.stderr).lower()
+    series = xc.read_ecos_csv(tmp_path / "probe.csv")
+    (tmp_path / "env").mkdir()
+    with_environment = xc.run_ecos_cli(ssp, system, tmp_path / "env")  # mcosim external-env
+    assert series.names == with_environment.names
+    assert np.array_equal(series.data, with_environment.data)
+
+
+def test_a_missing_libpython_gives_null_and_a_logged_reason(package_fmus, tmp_path):
+    broken = tmp_path / "Broken.fmu"
+    with zipfile.ZipFile(package_fmus["CompliantSurface"]) as zin, \
+            zipfile.ZipFile(broken, "w") as zout:
+        for info in zin.infolist():
+            data = zin.read(info.filename)
+            if info.filename == host_loader.HOST_FILE:
+                data = b"/nonexistent/libpython3.so.1.0\n\n"
+            zout.writestr(info, data)
+    system = System("broken", step=1e-3, stop=0.01)
+    system.add("surface", str(broken))
+    ssp = write_ssp(system.resolve(), tmp_path / "broken.ssp")
+    result = ecos(ssp, tmp_path, bare_environment())
+    assert result.returncode >= 0  # no signal: no crash
+    assert "cannot load libpython: /nonexistent/libpython3.so.1.0" in result.stdout + result.stderr
