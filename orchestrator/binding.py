@@ -36,14 +36,20 @@ class Transfer:
 
     ``arguments`` are the ready-made arguments of the FMI get/set call (the instance,
     the references, their number, the values[, their number]), filled in by
-    :meth:`FmuInstance.transfer`.
+    :meth:`FmuInstance.transfer`. With ``into=(array, offset)`` the values are the
+    array's elements from ``offset`` on (a get then writes straight into the master's
+    output vector), else a buffer of their own.
     """
 
-    def __init__(self, value_references: Sequence[int]):
+    def __init__(self, value_references: Sequence[int], into=None):
         n = len(value_references)
         self.size = n
         self.vr = (c_uint * n)(*value_references)
-        self.buffer = (c_double * n)()
+        if into is not None and n:
+            array, offset = into
+            self.buffer = (c_double * n).from_buffer(array, offset * array.itemsize)
+        else:
+            self.buffer = (c_double * n)()
         self.values = np.ctypeslib.as_array(self.buffer) if n else np.zeros(0)
         self.arguments = ()
 
@@ -88,28 +94,31 @@ class FmuInstance:
         if status >= ERROR:
             self.errors_logged += 1
 
-    def _messages_since(self, count: int) -> List[str]:
-        """The error messages logged since message ``count`` (else the last three)."""
-        recent = [(s, text) for s, _, text in self.messages[count:] if s >= ERROR]
-        recent = recent or [(s, text) for s, _, text in self.messages[-3:]]
+    def _recent_messages(self, errors_before: int) -> List[str]:
+        """The error messages logged since ``errors_before`` errors had been (else the
+        last three messages)."""
+        new = self.errors_logged - errors_before
+        errors = [(s, text) for s, _, text in self.messages if s >= ERROR]
+        recent = errors[len(errors) - new:] if new > 0 else \
+            [(s, text) for s, _, text in self.messages[-3:]]
         return [f"[{STATUS[s] if 0 <= s < len(STATUS) else s}] {text}" for s, text in recent]
 
-    def _check(self, call: str, status: int, mark: int, errors_before: int) -> None:
+    def _check(self, call: str, status: int, errors_before: int) -> None:
         if status > 1 or self.errors_logged > errors_before:
             if status == FATAL:
                 self._fatal = True
             label = STATUS[status] if 0 <= status < len(STATUS) else str(status)
             detail = f"status {label}" if status > 1 else "the FMU logged an error"
-            raise SimulationError(self.name, call, self.time, self._messages_since(mark),
-                                  detail=detail)
+            raise SimulationError(self.name, call, self.time,
+                                  self._recent_messages(errors_before), detail=detail)
 
     def _call(self, call: str, function, *args) -> None:
-        mark, errors = len(self.messages), self.errors_logged
+        errors = self.errors_logged
         try:
             status = function(*args)
         except Exception as error:  # fmpy raises FMICallException on bad status
             status = getattr(error, "status", ERROR)
-        self._check(call, status if isinstance(status, int) else 0, mark, errors)
+        self._check(call, status if isinstance(status, int) else 0, errors)
 
     # ------------------------------------------------------------------ life cycle
     def instantiate(self, start_time: float, stop_time: Optional[float]) -> None:
@@ -117,9 +126,10 @@ class FmuInstance:
         self._stop_time = stop_time
         try:
             self._instantiate()
+            self._component = self._fmu.component
         except Exception as error:
             raise SimulationError(self.name, f"{self.FMI}Instantiate", None,
-                                  self._messages_since(0), detail=str(error)) from None
+                                  self._recent_messages(0), detail=str(error)) from None
         self._instantiated = True
 
     def exit_initialization_mode(self) -> None:
@@ -137,9 +147,10 @@ class FmuInstance:
             setter, call = self._setter(port)
             self._call(f"{call}({name})", setter, [port.value_reference], [converted])
 
-    def transfer(self, names: Sequence[str]) -> Transfer:
-        """The batched transfer of the reals ``names`` (after :meth:`instantiate`)."""
-        transfer = Transfer([self.interface.ports[n].value_reference for n in names])
+    def transfer(self, names: Sequence[str], into=None) -> Transfer:
+        """The batched transfer of the reals ``names`` (after :meth:`instantiate`); see
+        :class:`Transfer` for ``into``."""
+        transfer = Transfer([self.interface.ports[n].value_reference for n in names], into)
         transfer.arguments = self._transfer_arguments(transfer)
         return transfer
 
@@ -147,25 +158,25 @@ class FmuInstance:
     # each); the checks themselves are those of _check.
     def set_reals(self, transfer: Transfer) -> None:
         if transfer.size:
-            mark, errors = len(self.messages), self.errors_logged
+            errors = self.errors_logged
             status = self._set_real(*transfer.arguments)
             if status > 1 or self.errors_logged != errors:
-                self._check(self.SET_REAL, status, mark, errors)
+                self._check(self.SET_REAL, status, errors)
 
     def get_reals(self, transfer: Transfer) -> np.ndarray:
         if transfer.size:
-            mark, errors = len(self.messages), self.errors_logged
+            errors = self.errors_logged
             status = self._get_real(*transfer.arguments)
             if status > 1 or self.errors_logged != errors:
-                self._check(self.GET_REAL, status, mark, errors)
+                self._check(self.GET_REAL, status, errors)
         return transfer.values
 
     def do_step(self, time: float, step: float) -> None:
         self.time = time
-        mark, errors = len(self.messages), self.errors_logged
-        status = self._do_step(self._fmu.component, time, step, 1, *self._step_tail)
+        errors = self.errors_logged
+        status = self._do_step(self._component, time, step, 1, *self._step_tail)
         if status > 1 or self.errors_logged != errors:
-            self._check(f"{self.FMI}DoStep", status, mark, errors)
+            self._check(f"{self.FMI}DoStep", status, errors)
 
     def close(self) -> None:
         """Terminate and free the instance and delete its folder; never raises.

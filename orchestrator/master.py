@@ -123,8 +123,16 @@ class Master:
             for n in self.names:
                 instances[n].instantiate(0.0, system.stop)
                 instances[n].set_parameters(parameters[n])
-            ins = {n: instances[n].transfer(self.inputs[n]) for n in self.names}
-            outs = {n: instances[n].transfer(self.outputs[n]) for n in self.names}
+            # Inputs whose sources are one run of y read it in place (no gather); not with
+            # the coupling PC, which changes the inputs it delivers.
+            ins = {n: instances[n].transfer(
+                self.inputs[n], (y, int(self._sources[n][0])) if self._reads_in_place(n)
+                else None) for n in self.names}
+            # A component that publishes its outputs as soon as it has stepped gets them
+            # straight into y (no copy); the others keep them until they publish.
+            outs = {n: instances[n].transfer(
+                self.outputs[n], (y, self._slices[n].start) if self._publishes_at_once(n)
+                else None) for n in self.names}
             for n in self.names:
                 instances[n].enter_initialization_mode()
             self._initialize(instances, ins, outs, y)
@@ -150,6 +158,17 @@ class Master:
             raise
         return self._finish(recorder, started, instances)
 
+    def _reads_in_place(self, n: str) -> bool:
+        """True when component ``n``'s inputs come from consecutive entries of y."""
+        src = self._sources[n]
+        return (not self.coupling_pc and src.size > 0
+                and bool(np.all(np.diff(src) == 1)))
+
+    def _publishes_at_once(self, n: str) -> bool:
+        """True for a component the loop publishes right after its step (Gauss-Seidel,
+        direct feedthrough)."""
+        return self.system.algorithm != "jacobi" and n not in self.state_output
+
     def _finish(self, recorder, started, instances) -> Results:
         wall = 0.0 if started is None else wallclock.perf_counter() - started
         for instance in instances.values():
@@ -166,7 +185,8 @@ class Master:
 
     def _exchange(self, n, instances, ins, outs, y) -> None:
         """Set the inputs of ``n`` from ``y`` and publish its outputs into ``y``."""
-        np.take(y, self._sources[n], out=ins[n].values)
+        if not self._reads_in_place(n):
+            y.take(self._sources[n], out=ins[n].values, mode="clip")
         instances[n].set_reals(ins[n])
         y[self._slices[n]] = instances[n].get_reals(outs[n])
 
@@ -200,7 +220,8 @@ class Master:
             # A slow component stepped on old values publishes its outputs for t_{k+m}
             # only when the base steps reach t_{k+m}; until then its outputs are held.
             deferred = m > 1 and on_old_values
-            order.append((instances[n], ins[n], outs[n], self._sources[n], self._slices[n], m,
+            src = None if self._reads_in_place(n) else self._sources[n]  # None: no gather
+            order.append((instances[n], ins[n], outs[n], src, self._slices[n], m,
                           on_old_values, deferred, n in self.refresh and not jacobi, n))
         late = [entry for entry in order if entry[7]]
         refresh = [entry for entry in order if entry[8] and not entry[7]]
@@ -214,7 +235,8 @@ class Master:
                     continue
                 if held and not on_old_values:
                     self._publish(held, y)
-                np.take(y, src, out=inp.values)
+                if src is not None:
+                    y.take(src, out=inp.values, mode="clip")
                 if audit is not None:
                     audit.before_step(n, inp.values, out.values)
                 instance.set_reals(inp)
@@ -224,18 +246,20 @@ class Master:
                 elif on_old_values:
                     held.append((instance, out, where))
                 else:
-                    y[where] = instance.get_reals(out)
+                    instance.get_reals(out)  # its buffer is y[where]
             self._publish(held, y)
             for instance, inp, out, src, where, m, _, _, refreshed, _ in late:
                 if (k + 1) % m == 0:
                     if refreshed:
-                        np.take(y, src, out=inp.values)
+                        if src is not None:
+                            y.take(src, out=inp.values, mode="clip")
                         instance.set_reals(inp)
                         instance.get_reals(out)
                     y[where] = out.values
             for instance, inp, out, src, where, m, _, _, _, _ in refresh:
                 if k % m == 0:
-                    np.take(y, src, out=inp.values)
+                    if src is not None:
+                        y.take(src, out=inp.values, mode="clip")
                     instance.set_reals(inp)
                     y[where] = instance.get_reals(out)
             if audit is not None:

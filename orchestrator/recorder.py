@@ -87,7 +87,7 @@ class Recorder:
             self._flush()
         row = self._buffer[self._kept]
         row[0] = n * self.step
-        np.take(y, self._index, out=row[1:])
+        y.take(self._index, out=row[1:], mode="clip")
         self._kept += 1
 
     def _flush(self) -> None:

@@ -40,8 +40,8 @@ class PythonInstance:
         self.slave.exit_initialization_mode()
         self._check("exit_initialization_mode")
 
-    def transfer(self, names):
-        return Transfer([self.interface.ports[n].value_reference for n in names])
+    def transfer(self, names, into=None):
+        return Transfer([self.interface.ports[n].value_reference for n in names], into)
 
     def set_reals(self, transfer):
         self.slave._set_reals(transfer.vr, transfer.values)
