@@ -9,7 +9,6 @@ conventions (the ecos command line: within its 6-decimal print resolution).
 import csv
 import os
 import shlex
-import subprocess
 import sys
 import sysconfig
 import zipfile

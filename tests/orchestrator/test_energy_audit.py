@@ -2,7 +2,6 @@
 round trip of bonds, and the coupling PC keeping an unstable coupling stable."""
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from orchestrator.errors import ConfigurationError

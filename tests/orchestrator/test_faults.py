@@ -2,7 +2,6 @@
 folder left behind), keeps the results up to the failure and names the component, the
 call and the time. Damaged or unsafe archives are refused before anything is extracted."""
 import json
-import shutil
 import subprocess
 import sys
 import tempfile
