@@ -101,6 +101,7 @@ def execute(system: System, out, summarize: Optional[Callable] = None,
     summary = {"system": system.name, "scenario": system.scenario,
                "algorithm": system.algorithm, "step_s": system.step, "stop_s": system.stop,
                "steps": master.n_steps, "order": master.order,
+               "fmi_versions": {n: i.fmi_version for n, i in system.interfaces.items()},
                "record_every": record_every or 1, "streamed": stream,
                "parameters": {p.name: p.value for p in system.parameters.values()}}
     try:

@@ -52,6 +52,9 @@ def test_cli_builds_and_runs_fmi3(package_fmus, tmp_path, capsys):
     assert main(["run", "surface-probe", "--stop", "0.1", "--fmi-version", "3",
                  "--out", str(out3), "--quiet"]) == 0
     assert (out2 / "results.csv").read_bytes() == (out3 / "results.csv").read_bytes()
+    import json
+    summary = json.loads((out3 / "summary.json").read_text())
+    assert summary["fmi_versions"] == {"trajectory": "3.0", "surface": "3.0"}
 
 
 def test_a_non_python_host_runs_the_fmi3_builds_like_the_fmi2_builds(package_fmus, tmp_path):
