@@ -2,11 +2,10 @@
 
 Our FMUs hold Python source and pythonfmu's shared library, which has undefined ``Py_*``
 symbols and no dependency on libpython: it loads only into a process that already has
-libpython loaded. A Python host (fmpy, ecospy's Python API) has it. FMI 2.0 FMUs built
-where a C compiler is at hand carry a loader that loads it themselves
-(:mod:`orchestrator.host_loader`); for the others (FMI 3.0 builds, builds without a
-compiler) a non-Python host (the ``ecos`` command line, a C/C++ master, a commercial
-tool) needs
+libpython loaded. A Python host (fmpy, ecospy's Python API) has it. FMUs built where a C
+compiler is at hand carry a loader that loads it themselves
+(:mod:`orchestrator.host_loader`); for the others a non-Python host (the ``ecos`` command
+line, a C/C++ master, a commercial tool) needs
 
 * ``LD_PRELOAD``: the shared libpython of *this* Python (the one the package and its
   dependencies are installed for; another Python of the same version is not ABI-safe

@@ -10,7 +10,7 @@ and the port declarations shared by several FMUs) bundled into the FMU's resourc
   class of the script's FMU (:func:`fmus.slave3.fmi3_variant`); the script itself is
   bundled next to it as a top-level module.
 
-FMI 2.0 FMUs get the loader of :mod:`orchestrator.host_loader` (where a C compiler is at
+The FMUs get the loader of :mod:`orchestrator.host_loader` (where a C compiler is at
 hand), so that non-Python hosts can load them without a special environment.
 
 A content hash of everything that goes into an FMU (the script, the shared modules, every
@@ -99,8 +99,8 @@ def source_hash(identifier: str, fmi_version: int = 2) -> str:
     digest = hashlib.sha256(f"FMI {fmi_version}, {library} {version}\n".encode())
     if fmi_version == 3:
         digest.update(FMI3_SCRIPT.encode() + b"\0")  # the generated script's template
-    elif host_loader.loader_available():
-        digest.update(host_loader.SOURCE.read_bytes() + host_loader.host_file_text().encode())
+    if host_loader.loader_available():
+        digest.update(host_loader.source_text(fmi_version) + host_loader.host_file_text().encode())
     files = [_script(identifier)] + shared_modules()
     files += sorted(p for p in COMPONENTS_DIR.rglob("*.py") if "__pycache__" not in p.parts)
     for path in files:
@@ -178,8 +178,8 @@ def build_script(script: Path, out: Path, fmi_version: int = 2) -> Path:
         if result.returncode != 0 or len(built) != 1:
             raise BuildError(f"building an FMU from {script} failed:\n"
                              f"{result.stdout}{result.stderr}")
-        if fmi_version == 2 and host_loader.loader_available():
-            host_loader.install(built[0], built[0].stem)
+        if host_loader.loader_available():
+            host_loader.install(built[0], built[0].stem, fmi_version)
         target = out / built[0].name
         temporary = target.with_suffix(".fmu.tmp")
         shutil.move(str(built[0]), str(temporary))

@@ -1,15 +1,16 @@
-"""The FMI 2.0 loader library that lets non-Python hosts load our FMUs without help.
+"""The loader library that lets non-Python hosts load our FMUs without help.
 
-pythonfmu's library calls the Python C API without linking libpython, so a host process
-without libpython crashes at its first call (and one with libpython needs the right
-``PYTHONPATH``). When a C compiler is at hand on Linux, :func:`install` compiles
-``native/fmi2_loader.c`` and makes it the FMU's ``binaries/linux64/<id>.so``: pythonfmu's
-library moves next to it as ``<id>_pythonfmu.so``, and ``resources/mcosim_host.txt``
-records this install's shared libpython and the ``PYTHONPATH`` its packages need. In
-``fmi2Instantiate`` the loader (outside a Python process) loads that libpython globally,
-sets ``PYTHONPATH`` unless the host set one, loads pythonfmu's library and forwards every
-call; if libpython or the library cannot be loaded it logs why and returns NULL. Python
-hosts are unaffected (the loader sees the running interpreter and only forwards).
+pythonfmu's (and pythonfmu3's) library calls the Python C API without linking libpython,
+so a host process without libpython crashes at its first call (and one with libpython
+needs the right ``PYTHONPATH``). When a C compiler is at hand on Linux, :func:`install`
+compiles ``native/fmi2_loader.c`` (FMI 2.0) or ``native/fmi3_loader.c`` (FMI 3.0) and
+makes it the FMU's ``binaries/<platform>/<id>.so``: pythonfmu's library moves next to it
+as ``<id>_pythonfmu.so``, and ``resources/mcosim_host.txt`` records this install's shared
+libpython and the ``PYTHONPATH`` its packages need. In instantiate the loader (outside a
+Python process) loads that libpython globally, sets ``PYTHONPATH`` unless the host set
+one, loads pythonfmu's library and forwards every call; if libpython or the library
+cannot be loaded it logs why and returns NULL. Python hosts are unaffected (the loader
+sees the running interpreter and only forwards).
 
 Without a compiler (or on another platform) the FMU keeps pythonfmu's library as built:
 non-Python hosts then need the environment of ``mcosim external-env``.
@@ -26,8 +27,15 @@ import zipfile
 from pathlib import Path
 from typing import Optional
 
-SOURCE = Path(__file__).resolve().parent / "native" / "fmi2_loader.c"
+NATIVE = Path(__file__).resolve().parent / "native"
+SOURCES = {2: NATIVE / "fmi2_loader.c", 3: NATIVE / "fmi3_loader.c"}
+PLATFORMS = {2: "linux64", 3: "x86_64-linux"}
 HOST_FILE = "resources/mcosim_host.txt"
+
+
+def source_text(fmi_version: int) -> bytes:
+    """The loader's C source for ``fmi_version`` with the header it includes."""
+    return SOURCES[fmi_version].read_bytes() + (NATIVE / "loader_common.h").read_bytes()
 
 
 def compiler() -> Optional[str]:
@@ -43,7 +51,7 @@ def loader_available() -> bool:
     libpython)."""
     from .errors import ConfigurationError
     from .external_env import libpython_path
-    if not sys.platform.startswith("linux") or compiler() is None or not SOURCE.is_file():
+    if not sys.platform.startswith("linux") or compiler() is None or not NATIVE.is_dir():
         return False
     try:
         libpython_path()
@@ -59,14 +67,16 @@ def host_file_text() -> str:
     return f"{libpython_path()}\n{os.pathsep.join(paths)}\n"
 
 
-def install(fmu: Path, identifier: str) -> None:
-    """Put the loader into the FMI 2.0 FMU ``fmu`` (built by pythonfmu) in place."""
+def install(fmu: Path, identifier: str, fmi_version: int = 2) -> None:
+    """Put the loader into the FMU ``fmu`` (built by pythonfmu or pythonfmu3) in place."""
     fmu = Path(fmu)
-    binary = f"binaries/linux64/{identifier}.so"
+    folder = f"binaries/{PLATFORMS[fmi_version]}"
+    binary = f"{folder}/{identifier}.so"
     with tempfile.TemporaryDirectory(prefix="mcosim-loader-") as temp:
         loader = Path(temp) / f"{identifier}.so"
         result = subprocess.run([compiler(), "-shared", "-fPIC", "-O2", "-o", str(loader),
-                                 str(SOURCE), "-ldl"], capture_output=True, text=True)
+                                 str(SOURCES[fmi_version]), "-ldl"],
+                                capture_output=True, text=True)
         if result.returncode != 0:
             from .fmu_build import BuildError
             raise BuildError(f"compiling the FMU loader failed:\n{result.stderr}")
@@ -76,7 +86,7 @@ def install(fmu: Path, identifier: str) -> None:
             for info in zin.infolist():
                 data = zin.read(info.filename)
                 if info.filename == binary:
-                    zout.writestr(f"binaries/linux64/{identifier}_pythonfmu.so", data)
+                    zout.writestr(f"{folder}/{identifier}_pythonfmu.so", data)
                 elif info.filename != HOST_FILE:
                     zout.writestr(info, data)
             zout.write(loader, binary)

@@ -5,17 +5,12 @@
  * API but does not link libpython: in a host process without libpython it crashes at its
  * first call. This loader is what the host loads instead. In fmi2Instantiate, unless the
  * process already runs Python, it loads the libpython named in the FMU's resources
- * (mcosim_host.txt, written at build time: the libpython path, then the PYTHONPATH the
- * FMU needs) with RTLD_GLOBAL, so that numpy's extension modules resolve against it too,
- * sets PYTHONPATH if the host has none, then loads pythonfmu's library and forwards every
- * FMI call to it. If libpython or the library cannot be loaded, fmi2Instantiate logs why
+ * (mcosim_host.txt) with RTLD_GLOBAL, so that numpy's extension modules resolve against
+ * it too, sets PYTHONPATH if the host has none, then loads pythonfmu's library and
+ * forwards every FMI call to it (loader_common.h). If libpython or the library cannot be loaded, fmi2Instantiate logs why
  * (status fmi2Error, category logStatusError) and returns NULL: the host carries on.
  */
-#define _GNU_SOURCE
-#include <dlfcn.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
+#include "loader_common.h"
 
 typedef void *fmi2Component;
 typedef void *fmi2ComponentEnvironment;
@@ -39,8 +34,6 @@ typedef struct {
     void *stepFinished;
     fmi2ComponentEnvironment componentEnvironment;
 } fmi2CallbackFunctions;
-
-#define EXPORT __attribute__((visibility("default")))
 
 /* Every forwarded function: return type, name, parameter list, argument list. */
 #define FMI2_FUNCTIONS(X) \
@@ -93,6 +86,12 @@ EXPORT void fmi2FreeInstance(fmi2Component c) {
     if (real_fmi2FreeInstance != NULL) real_fmi2FreeInstance(c);
 }
 
+/* Unloaded with the loader, as it would be without one (fmpy's freeLibrary, a host's
+ * dlclose): pythonfmu's library then finalises while the host's Python still runs. */
+__attribute__((destructor)) static void unload(void) {
+    if (library != NULL) dlclose(library);
+}
+
 EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
 EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
 
@@ -125,44 +124,14 @@ static int uri_path(const char *uri, char *out, size_t size) {
 }
 
 static int load(const char *resources, const fmi2CallbackFunctions *f, fmi2String instance) {
-    char folder[4096], file[4300], libpython[4096] = "", pythonpath[16384] = "";
-    if (dlsym(RTLD_DEFAULT, "Py_IsInitialized") == NULL) {  /* not a Python host */
-        if (!uri_path(resources, folder, sizeof folder)) {
-            report(f, instance, "fmi2Instantiate", "no resource location given");
-            return 0;
-        }
-        snprintf(file, sizeof file, "%s/mcosim_host.txt", folder);
-        FILE *host = fopen(file, "r");
-        if (host == NULL || fgets(libpython, sizeof libpython, host) == NULL) {
-            if (host) fclose(host);
-            report(f, instance, "cannot read the libpython location", file);
-            return 0;
-        }
-        if (fgets(pythonpath, sizeof pythonpath, host) == NULL) pythonpath[0] = '\0';
-        fclose(host);
-        libpython[strcspn(libpython, "\r\n")] = '\0';
-        pythonpath[strcspn(pythonpath, "\r\n")] = '\0';
-        if (dlopen(libpython, RTLD_NOW | RTLD_GLOBAL) == NULL) {
-            char why[8192];
-            snprintf(why, sizeof why, "%s (this FMU runs Python: install the Python it was "
-                     "built with, or rebuild it with yours)", dlerror());
-            report(f, instance, "cannot load libpython", why);
-            return 0;
-        }
-        if (pythonpath[0] != '\0') setenv("PYTHONPATH", pythonpath, 0);
-    }
-    Dl_info self;
-    if (!dladdr((void *)&load, &self) || self.dli_fname == NULL) {
-        report(f, instance, "fmi2Instantiate", "cannot locate the FMU's library");
+    char folder[4096], why[8192];
+    if (!uri_path(resources, folder, sizeof folder)) {
+        report(f, instance, "fmi2Instantiate", "no resource location given");
         return 0;
     }
-    snprintf(file, sizeof file, "%s", self.dli_fname);
-    char *dot = strrchr(file, '.');
-    if (dot != NULL) *dot = '\0';
-    strncat(file, "_pythonfmu.so", sizeof file - strlen(file) - 1);
-    library = dlopen(file, RTLD_NOW | RTLD_LOCAL);
+    library = mcosim_load(folder, (void *)&load, why, sizeof why);
     if (library == NULL) {
-        report(f, instance, "cannot load pythonfmu's library", dlerror());
+        report(f, instance, "fmi2Instantiate", why);
         return 0;
     }
 #define RESOLVE(ret, name, params, args) real_##name = (ret (*) params)dlsym(library, #name);
@@ -170,7 +139,7 @@ static int load(const char *resources, const fmi2CallbackFunctions *f, fmi2Strin
     real_fmi2Instantiate = dlsym(library, "fmi2Instantiate");
     real_fmi2FreeInstance = dlsym(library, "fmi2FreeInstance");
     if (real_fmi2Instantiate == NULL || real_fmi2DoStep == NULL) {
-        report(f, instance, "pythonfmu's library lacks FMI functions", file);
+        report(f, instance, "fmi2Instantiate", "pythonfmu's library lacks FMI functions");
         return 0;
     }
     return 1;

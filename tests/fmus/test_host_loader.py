@@ -1,6 +1,6 @@
-"""The FMI 2.0 loader (orchestrator/host_loader.py) in a non-Python host, the ecos command
-line: no environment needed; a libpython that cannot be loaded gives a NULL instance with
-the reason logged, not a crash."""
+"""The loaders (orchestrator/host_loader.py) of the FMI 2.0 and 3.0 builds in a non-Python
+host, the ecos command line: no environment needed; a libpython that cannot be loaded
+gives a NULL instance with the reason logged, not a crash."""
 import os
 import subprocess
 import zipfile
@@ -11,6 +11,7 @@ import pytest
 from orchestrator import crosscheck as xc
 from orchestrator import host_loader
 from orchestrator.external_env import external_environment
+from orchestrator.fmu_build import ensure_fmus
 from orchestrator.scenarios import get
 from orchestrator.ssp import PARAMETER_SET, write_ssp
 from orchestrator.system import System
@@ -37,18 +38,21 @@ def bare_environment():
     return env
 
 
-def test_the_fmu_carries_the_loader(package_fmus):
-    with zipfile.ZipFile(package_fmus["CompliantSurface"]) as archive:
+@pytest.mark.parametrize("fmi_version", [2, 3])
+def test_the_fmu_carries_the_loader(package_fmus, fmi_version):
+    path = ensure_fmus(["CompliantSurface"], fmi_version=fmi_version)["CompliantSurface"]
+    folder = f"binaries/{host_loader.PLATFORMS[fmi_version]}"
+    with zipfile.ZipFile(path) as archive:
         names = set(archive.namelist())
         host = archive.read(host_loader.HOST_FILE).decode().splitlines()
-    assert {"binaries/linux64/CompliantSurface.so",
-            "binaries/linux64/CompliantSurface_pythonfmu.so"} <= names
+    assert {f"{folder}/CompliantSurface.so", f"{folder}/CompliantSurface_pythonfmu.so"} <= names
     assert ".so" in host[0] and os.path.isfile(host[0])  # this install's libpython
 
 
-def test_a_non_python_host_needs_no_environment(package_fmus, tmp_path):
+@pytest.mark.parametrize("fmi_version", [2, 3])
+def test_a_non_python_host_needs_no_environment(package_fmus, tmp_path, fmi_version):
     system = get("surface-probe").system()
-    system.stop = 0.01
+    system.stop, system.fmi_version = 0.01, fmi_version
     ssp = write_ssp(system.resolve(), tmp_path / "probe.ssp")
     bare = ecos(ssp, tmp_path, bare_environment())
     assert bare.returncode == 0 and "error" not in (bare.stdout + bare.stderr).lower()
@@ -59,10 +63,12 @@ def test_a_non_python_host_needs_no_environment(package_fmus, tmp_path):
     assert np.array_equal(series.data, with_environment.data)
 
 
-def test_a_missing_libpython_gives_null_and_a_logged_reason(package_fmus, tmp_path):
+@pytest.mark.parametrize("fmi_version", [2, 3])
+def test_a_missing_libpython_gives_null_and_a_logged_reason(package_fmus, tmp_path,
+                                                            fmi_version):
+    path = ensure_fmus(["CompliantSurface"], fmi_version=fmi_version)["CompliantSurface"]
     broken = tmp_path / "Broken.fmu"
-    with zipfile.ZipFile(package_fmus["CompliantSurface"]) as zin, \
-            zipfile.ZipFile(broken, "w") as zout:
+    with zipfile.ZipFile(path) as zin, zipfile.ZipFile(broken, "w") as zout:
         for info in zin.infolist():
             data = zin.read(info.filename)
             if info.filename == host_loader.HOST_FILE:
