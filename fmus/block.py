@@ -90,6 +90,14 @@ UNIT_EXPONENTS: Dict[str, Dict[str, int]] = {
 }
 
 
+def write_range(node, minimum, maximum) -> None:
+    """Set the ``min`` and ``max`` attributes of a model-description element (finite
+    bounds only; reals with 16 significant digits)."""
+    for key, bound in (("min", minimum), ("max", maximum)):
+        if bound is not None and math.isfinite(bound):
+            node.set(key, str(bound) if isinstance(bound, int) else f"{bound:.16g}")
+
+
 class InvalidValue(ValueError):
     """A parameter or input value outside its allowed range."""
 

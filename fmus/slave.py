@@ -9,14 +9,13 @@ and the FMI callbacks. A failure is reported by the next ``fmi2DoStep`` as
 """
 from __future__ import annotations
 
-import math
 from typing import Dict
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
-from fmus.block import UNIT_EXPONENTS, CosimBlock
+from fmus.block import UNIT_EXPONENTS, CosimBlock, write_range
 
 
 class UnitReal(Real):
@@ -32,10 +31,7 @@ class UnitReal(Real):
         node = super().to_xml()
         real = node.find("Real")
         real.set("unit", self.unit)
-        if self.minimum is not None and math.isfinite(self.minimum):
-            real.set("min", f"{self.minimum:.16g}")
-        if self.maximum is not None and math.isfinite(self.maximum):
-            real.set("max", f"{self.maximum:.16g}")
+        write_range(real, self.minimum, self.maximum)
         return node
 
 
@@ -48,8 +44,7 @@ class RangedInteger(Integer):
 
     def to_xml(self) -> Element:
         node = super().to_xml()
-        node.find("Integer").set("min", str(self.minimum))
-        node.find("Integer").set("max", str(self.maximum))
+        write_range(node.find("Integer"), self.minimum, self.maximum)
         return node
 
 

@@ -16,21 +16,13 @@ these FMUs start at ``t = 0``; their first ``fmi3DoStep`` sets the time it is gi
 """
 from __future__ import annotations
 
-import math
 from typing import Dict
 from xml.etree.ElementTree import Element
 
 from pythonfmu3 import (Fmi3Causality, Fmi3Initial, Fmi3Slave, Fmi3Status, Fmi3StepResult,
                         Fmi3Variability, Float64, Int32, String, Unit)
 
-from fmus.block import UNIT_EXPONENTS, CosimBlock
-
-
-def _set_range(node: Element, minimum, maximum, text) -> None:
-    if minimum is not None and math.isfinite(minimum):
-        node.set("min", text(minimum))
-    if maximum is not None and math.isfinite(maximum):
-        node.set("max", text(maximum))
+from fmus.block import UNIT_EXPONENTS, CosimBlock, write_range
 
 
 class RangedFloat64(Float64):
@@ -42,7 +34,7 @@ class RangedFloat64(Float64):
 
     def to_xml(self) -> Element:
         node = super().to_xml()
-        _set_range(node, self.minimum, self.maximum, lambda value: f"{value:.16g}")
+        write_range(node, self.minimum, self.maximum)
         return node
 
 
@@ -55,7 +47,7 @@ class RangedInt32(Int32):
 
     def to_xml(self) -> Element:
         node = super().to_xml()
-        _set_range(node, self.minimum, self.maximum, str)
+        write_range(node, self.minimum, self.maximum)
         return node
 
 

@@ -42,15 +42,19 @@ def _apply_replacements(system, args) -> None:
         system.replace(name, fmu)
 
 
-def _apply_overrides(system, args, design=()) -> None:
+def _apply_overrides(system, args) -> None:
+    """Apply ``--set`` and the run settings to an imported (exported) system, whose
+    design parameters are fixed."""
     for name, value in _assignments(args):
-        if name in design:
-            continue
         if name in system.design:
             raise ConfigurationError(
                 f"{name} is a design parameter of scenario {system.scenario!r}: it is fixed "
                 f"in an exported system; export again with --set {name}=VALUE")
         system.set(name, value)
+    _apply_run_settings(system, args)
+
+
+def _apply_run_settings(system, args) -> None:
     if getattr(args, "step", None) is not None:
         system.step = args.step
     if getattr(args, "stop", None) is not None:
@@ -59,17 +63,32 @@ def _apply_overrides(system, args, design=()) -> None:
         system.algorithm = args.algorithm
 
 
+def scenario_system(scenario, values, fmi_version: int = 2, replace=None):
+    """The resolved system of ``scenario`` with ``values`` set as ``--set`` sets them:
+    design parameters into the build, the others (system or component parameters) by
+    :meth:`~orchestrator.system.System.set`; ``replace(system)`` swaps components before
+    the system is resolved."""
+    design = {p.name for p in scenario.design_parameters}
+    system = scenario.system(**{n: v for n, v in values.items() if n in design})
+    system.fmi_version = fmi_version
+    if replace is not None:
+        replace(system)
+    system.resolve()
+    for name, value in values.items():
+        if name not in design:
+            system.set(name, value)
+    return system
+
+
 def _scenario_system(name: str, args=None):
     from .scenarios import get
     scenario = get(name)
-    design = {p.name for p in scenario.design_parameters}
-    values = {n: v for n, v in _assignments(args)} if args is not None else {}
-    system = scenario.system(**{n: v for n, v in values.items() if n in design})
-    if args is not None:
-        system.fmi_version = int(getattr(args, "fmi_version", None) or 2)
-        _apply_replacements(system, args)
-        system.resolve()
-        _apply_overrides(system, args, design)
+    if args is None:
+        return scenario, scenario.system()
+    system = scenario_system(scenario, dict(_assignments(args)),
+                             int(getattr(args, "fmi_version", None) or 2),
+                             lambda s: _apply_replacements(s, args))
+    _apply_run_settings(system, args)
     return scenario, system
 
 

@@ -26,7 +26,6 @@ from __future__ import annotations
 import csv
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 from typing import List
 
@@ -35,12 +34,12 @@ import numpy as np
 from .errors import ConfigurationError, SimulationError
 from .recorder import Results
 from .system import System, split_port
+from .validation import installed_command
 
 
 def _fmucontainer() -> str:
-    """fmucontainer next to this Python (a virtual environment's bin/) or on the PATH."""
-    beside = Path(sys.executable).parent / "fmucontainer"
-    tool = str(beside) if beside.is_file() else shutil.which("fmucontainer")
+    """The fmucontainer command of this install."""
+    tool = installed_command("fmucontainer")
     if tool is None:
         raise ConfigurationError("fmucontainer is not installed: pip install "
                                  "fmu-manipulation-toolbox (or the package's [test] extra)")

@@ -123,15 +123,12 @@ class Master:
             for n in self.names:
                 instances[n].instantiate(0.0, system.stop)
                 instances[n].set_parameters(parameters[n])
-            # Inputs whose sources are one run of y read it in place (no gather); not with
-            # the coupling PC, which changes the inputs it delivers.
+            self._plan_transfers()
             ins = {n: instances[n].transfer(
-                self.inputs[n], (y, int(self._sources[n][0])) if self._reads_in_place(n)
+                self.inputs[n], (y, int(self._sources[n][0])) if n in self._in_place
                 else None) for n in self.names}
-            # A component that publishes its outputs as soon as it has stepped gets them
-            # straight into y (no copy); the others keep them until they publish.
             outs = {n: instances[n].transfer(
-                self.outputs[n], (y, self._slices[n].start) if self._publishes_at_once(n)
+                self.outputs[n], (y, self._slices[n].start) if n in self._at_once
                 else None) for n in self.names}
             for n in self.names:
                 instances[n].enter_initialization_mode()
@@ -158,16 +155,20 @@ class Master:
             raise
         return self._finish(recorder, started, instances)
 
-    def _reads_in_place(self, n: str) -> bool:
-        """True when component ``n``'s inputs come from consecutive entries of y."""
-        src = self._sources[n]
-        return (not self.coupling_pc and src.size > 0
-                and bool(np.all(np.diff(src) == 1)))
+    def _plan_transfers(self) -> None:
+        """Which components' transfers are views of y, for this run's algorithm.
 
-    def _publishes_at_once(self, n: str) -> bool:
-        """True for a component the loop publishes right after its step (Gauss-Seidel,
-        direct feedthrough)."""
-        return self.system.algorithm != "jacobi" and n not in self.state_output
+        ``_at_once``: the components published right after their step (Gauss-Seidel,
+        direct feedthrough); their gets write straight into y. The others step on old
+        values and keep their outputs until they publish. ``_in_place``: the components
+        whose inputs come from consecutive entries of y; their sets read y itself (no
+        gather). Not with the coupling PC, which changes the inputs it delivers.
+        """
+        jacobi = self.system.algorithm == "jacobi"
+        self._at_once = {n for n in self.names if not jacobi and n not in self.state_output}
+        self._in_place = {n for n in self.names if not self.coupling_pc
+                          and self._sources[n].size > 0
+                          and bool(np.all(np.diff(self._sources[n]) == 1))}
 
     def _finish(self, recorder, started, instances) -> Results:
         wall = 0.0 if started is None else wallclock.perf_counter() - started
@@ -185,7 +186,7 @@ class Master:
 
     def _exchange(self, n, instances, ins, outs, y) -> None:
         """Set the inputs of ``n`` from ``y`` and publish its outputs into ``y``."""
-        if not self._reads_in_place(n):
+        if n not in self._in_place:
             y.take(self._sources[n], out=ins[n].values, mode="clip")
         instances[n].set_reals(ins[n])
         y[self._slices[n]] = instances[n].get_reals(outs[n])
@@ -216,11 +217,11 @@ class Master:
         order = []
         for n in self.order:
             m = self.multiples[n]
-            on_old_values = jacobi or n in self.state_output
+            on_old_values = n not in self._at_once
             # A slow component stepped on old values publishes its outputs for t_{k+m}
             # only when the base steps reach t_{k+m}; until then its outputs are held.
             deferred = m > 1 and on_old_values
-            src = None if self._reads_in_place(n) else self._sources[n]  # None: no gather
+            src = None if n in self._in_place else self._sources[n]  # None: no gather
             order.append((instances[n], ins[n], outs[n], src, self._slices[n], m,
                           on_old_values, deferred, n in self.refresh and not jacobi, n))
         late = [entry for entry in order if entry[7]]

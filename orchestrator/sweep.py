@@ -39,7 +39,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Dict, Iterator, List, Optional, Sequence
 
-from .cli import parse_value
+from .cli import parse_value, scenario_system
 from .errors import ConfigurationError, SimulationError, unknown_name
 
 COLUMNS = ("status", "error", "wall_time_s", "realtime_factor")
@@ -78,15 +78,11 @@ def grid_runs(grid: Dict[str, list]) -> List[Dict[str, object]]:
 def build_system(scenario, values: Dict[str, object], stop: Optional[float] = None):
     """The resolved system of ``scenario`` with ``values`` set as ``mcosim run --set``
     sets them: design parameters into the build, the others by ``System.set`` after
-    :meth:`~orchestrator.system.System.resolve`; ``stop`` [s] overrides the stop time."""
-    design = {p.name for p in scenario.design_parameters}
-    system = scenario.system(**{n: v for n, v in values.items() if n in design})
+    :meth:`~orchestrator.system.System.resolve` (:func:`orchestrator.cli.scenario_system`);
+    ``stop`` [s] overrides the stop time."""
+    system = scenario_system(scenario, values)
     if stop is not None:
         system.stop = float(stop)
-    system.resolve()
-    for name, value in values.items():
-        if name not in design:
-            system.set(name, value)
     return system
 
 

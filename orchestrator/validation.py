@@ -10,16 +10,21 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
-from typing import List
+from typing import List, Optional
 
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 
+def installed_command(name: str) -> Optional[str]:
+    """The command ``name`` next to this Python (a virtual environment's bin/, where pip
+    puts a package's commands) or on the PATH; None if neither has it."""
+    beside = Path(sys.executable).parent / name
+    return str(beside) if beside.is_file() else shutil.which(name)
+
+
 def _fmutool():
-    """fmutool next to this Python (a virtual environment's bin/) or on the PATH."""
-    beside = Path(sys.executable).parent / "fmutool"
-    return str(beside) if beside.is_file() else shutil.which("fmutool")
+    return installed_command("fmutool")
 
 
 def fmutool_problems(path: Path) -> List[str]:

@@ -82,8 +82,13 @@ def test_plain_inverse_dynamics_is_ill_conditioned_at_the_singularity(package_fm
     results = Master(system.resolve()).run()
     assert results["id.condition_number"][-1] > 1e8
     assert robust[1]["id.condition_number"].max() < 1e3  # largest at the band edges
-    plain_F2, robust_F2 = results["id.F2"][-1], robust[0]["forces_at_Td"][2]
-    assert abs(plain_F2 - robust_F2) > 1.0  # eq. (8) alone gets the force wrong there
+    # The forces of eq. (8) at the singular instant depend on rounding (the right-hand
+    # side is consistent only to rounding); their rates, which divide by det A, do not:
+    # unbounded there, while with the modified equation they stay below about 2.2e3 (N/s,
+    # N m/s) over the whole run.
+    plain_rates = [abs(results[f"id.{a}_dot"][-1]) for a in ("T1", "F1", "F2")]
+    robust_rates = [np.abs(robust[1][f"id.{a}_dot"]).max() for a in ("T1", "F1", "F2")]
+    assert min(plain_rates) > 1e8 and max(robust_rates) < 1e4
 
 
 @pytest.mark.parametrize("step, zero_order, first_order", [(1e-3, 0.18, 3.7e-4)])
