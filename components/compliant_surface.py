@@ -20,36 +20,10 @@ into the surface.
 
 import numpy as np
 
+from components.checks import finite_vector, real_number
+
 NORM_TOLERANCE = 1e-12
 """Smallest accepted norm of the normal vector before normalisation."""
-
-
-def _nonnegative(value, label, unit):
-    """Return ``value`` as a float, or raise if it is not finite and >= 0."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} = {value!r} is not a real number") from None
-    if not (np.isfinite(number) and number >= 0.0):
-        raise ValueError(
-            f"{label} = {number:g} {unit} is out of range: must be finite and >= 0"
-        )
-    return number
-
-
-def _vector3(value, label):
-    """Return ``value`` as a finite float array of shape (3,), or raise."""
-    try:
-        vector = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} = {value!r} is not a sequence of 3 numbers") from None
-    if vector.shape != (3,):
-        raise ValueError(f"{label} has shape {vector.shape}: expected 3 components")
-    if not np.all(np.isfinite(vector)):
-        raise ValueError(
-            f"{label} = {vector.tolist()} is out of range: all 3 components must be finite"
-        )
-    return vector
 
 
 class CompliantSurface:
@@ -70,9 +44,9 @@ class CompliantSurface:
     """
 
     def __init__(self, stiffness, normal, rest_point, damping=0.0):
-        self.stiffness = _nonnegative(stiffness, "stiffness k", "N/m")
-        self.damping = _nonnegative(damping, "damping c", "N s/m")
-        n = _vector3(normal, "normal n")
+        self.stiffness = real_number(stiffness, "stiffness k", "N/m", minimum=0.0)
+        self.damping = real_number(damping, "damping c", "N s/m", minimum=0.0)
+        n = finite_vector(normal, "normal n", 3)
         norm = float(np.linalg.norm(n))
         if norm <= NORM_TOLERANCE:
             raise ValueError(
@@ -80,7 +54,7 @@ class CompliantSurface:
                 f"its norm must be > {NORM_TOLERANCE:g}"
             )
         self.normal = n / norm
-        self.rest_point = _vector3(rest_point, "rest_point x_o")
+        self.rest_point = finite_vector(rest_point, "rest_point x_o", 3)
 
     def penetration(self, x):
         """Normal deformation ``delta = n . (x - x_o)`` [m]; positive when penetrating.
@@ -90,7 +64,7 @@ class CompliantSurface:
         x : sequence of 3 floats
             Position of the contact point [m].
         """
-        return float(self.normal @ (_vector3(x, "position x") - self.rest_point))
+        return float(self.normal @ (finite_vector(x, "position x", 3) - self.rest_point))
 
     def contact_force(self, x, v=None):
         """Force ``f`` [N] the contact point exerts on the surface.
@@ -115,7 +89,7 @@ class CompliantSurface:
             The force; all zeros when not in contact.
         """
         delta = self.penetration(x)
-        delta_dot = 0.0 if v is None else float(self.normal @ _vector3(v, "velocity v"))
+        delta_dot = 0.0 if v is None else float(self.normal @ finite_vector(v, "velocity v", 3))
         if delta <= 0.0:
             return np.zeros(3)
         magnitude = self.stiffness * delta + self.damping * delta_dot
@@ -133,7 +107,7 @@ class CompliantSurface:
         v : sequence of 3 floats
             Velocity of the contact point [m/s].
         """
-        return float(self.contact_force(x, v) @ _vector3(v, "velocity v"))
+        return float(self.contact_force(x, v) @ finite_vector(v, "velocity v", 3))
 
     def stored_energy(self, x):
         """Elastic energy ``E = k delta^2 / 2`` [J] for ``delta > 0``, else 0.

@@ -109,6 +109,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from components.checks import finite_vector, real_number
+
 PAPER_GAINS = {"lambda1": 200.0, "lambda2": 0.2, "kD": 400.0}
 """The paper's gains as read from the damaged print: ``lambda1`` [1/s], ``lambda2`` [1/kg],
 ``kD`` [kg/s]."""
@@ -134,39 +136,6 @@ STATIC_FRICTION_MODELS = ("smooth", "sign")
 N_PAYLOAD_PARAMETERS = 10
 
 
-def _real(value, label, unit="", positive=False, nonnegative=False):
-    """Return ``value`` as a finite float, or raise ValueError naming ``label``."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} = {value!r} is not a real number") from None
-    unit = f" {unit}" if unit else ""
-    requirement = "finite"
-    valid = bool(np.isfinite(number))
-    if positive:
-        requirement, valid = "finite and > 0", valid and number > 0.0
-    elif nonnegative:
-        requirement, valid = "finite and >= 0", valid and number >= 0.0
-    if not valid:
-        raise ValueError(f"{label} = {number:g}{unit} is out of range: must be {requirement}")
-    return number
-
-
-def _vector(value, label, size, unit=""):
-    """Return ``value`` as a finite float array of shape ``(size,)``, or raise."""
-    try:
-        vector = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} = {value!r} is not a sequence of {size} numbers") from None
-    if vector.shape != (size,):
-        raise ValueError(f"{label} has shape {vector.shape}: expected {size} components")
-    if not np.all(np.isfinite(vector)):
-        unit = f" {unit}" if unit else ""
-        raise ValueError(f"{label} = {vector.tolist()}{unit} is out of range: "
-                         f"all {size} components must be finite")
-    return vector
-
-
 def _gamma_matrix(Gamma):
     """``Gamma`` as a symmetric positive-definite (10, 10) matrix and its inverse.
 
@@ -180,9 +149,9 @@ def _gamma_matrix(Gamma):
                          f"{N_PAYLOAD_PARAMETERS} numbers or a matrix") from None
     p = N_PAYLOAD_PARAMETERS
     if array.ndim == 0:
-        matrix = _real(array, label, positive=True) * np.eye(p)
+        matrix = real_number(array, label, minimum=0.0, strict=True) * np.eye(p)
     elif array.shape == (p,):
-        diagonal = _vector(array, label, p)
+        diagonal = finite_vector(array, label, p)
         if np.any(diagonal <= 0.0):
             raise ValueError(f"{label} = {diagonal.tolist()} is out of range: the diagonal "
                              f"entries must be finite and > 0")
@@ -206,7 +175,7 @@ def _payload_vector(value, label):
     """Payload parameters from a ``Payload``-like object or a sequence of 10 numbers."""
     if hasattr(value, "parameters"):
         value = value.parameters()
-    return _vector(value, label, N_PAYLOAD_PARAMETERS)
+    return finite_vector(value, label, N_PAYLOAD_PARAMETERS)
 
 
 @dataclass(frozen=True)
@@ -312,14 +281,15 @@ class PassivityForceController:
                  friction="reference", static_friction="smooth",
                  max_condition_number=MAX_CONDITION_NUMBER,
                  force_integral0=(0.0, 0.0, 0.0)):
-        self.lambda1 = _real(lambda1, "position gain lambda1", "1/s", positive=True)
-        self.lambda2 = _real(lambda2, "force gain lambda2", "1/kg", nonnegative=True)
-        self.kD = _real(kD, "damping gain kD", "kg/s", positive=True)
-        self.fd = _real(fd, "desired force fd", "N")
-        self.dT = _real(dT, "sampling time dT", "s", positive=True)
-        self.max_condition_number = _real(max_condition_number, "max_condition_number",
-                                          positive=True)
-        n = _vector(normal, "plane normal n", 3)
+        self.lambda1 = real_number(lambda1, "position gain lambda1", "1/s", minimum=0.0,
+                                   strict=True)
+        self.lambda2 = real_number(lambda2, "force gain lambda2", "1/kg", minimum=0.0)
+        self.kD = real_number(kD, "damping gain kD", "kg/s", minimum=0.0, strict=True)
+        self.fd = real_number(fd, "desired force fd", "N")
+        self.dT = real_number(dT, "sampling time dT", "s", minimum=0.0, strict=True)
+        self.max_condition_number = real_number(max_condition_number, "max_condition_number",
+                                                minimum=0.0, strict=True)
+        n = finite_vector(normal, "plane normal n", 3)
         norm = float(np.linalg.norm(n))
         if norm <= NORM_TOLERANCE:
             raise ValueError(f"plane normal n = {n.tolist()} is out of range: "
@@ -361,7 +331,7 @@ class PassivityForceController:
                 _gamma_matrix(Gamma)  # validated, unused
             self.Gamma = self.Gamma_inv = None
         self._initial = ControllerState(
-            _vector(force_integral0, "force_integral0", 3, "N s"), theta0, 0)
+            finite_vector(force_integral0, "force_integral0", 3, "N s"), theta0, 0)
         self.state = self._initial
 
     # -- state ---------------------------------------------------------------
@@ -415,13 +385,13 @@ class PassivityForceController:
             For non-finite or ill-shaped inputs (naming them), or if ``cond(J(q))``
             exceeds :attr:`max_condition_number`.
         """
-        q = _vector(q, "joint positions q", 3, "rad")
-        q_dot = _vector(q_dot, "joint velocities q_dot", 3, "rad/s")
-        f = _vector(f_measured, "measured force f_measured", 3, "N")
-        x_d = _vector(x_d, "desired position x_d", 3, "m")
-        x_d_dot = _vector(x_d_dot, "desired velocity x_d_dot", 3, "m/s")
-        x_d_ddot = _vector(x_d_ddot, "desired acceleration x_d_ddot", 3, "m/s^2")
-        fd = self.fd if fd is None else _real(fd, "desired force fd", "N")
+        q = finite_vector(q, "joint positions q", 3, "rad")
+        q_dot = finite_vector(q_dot, "joint velocities q_dot", 3, "rad/s")
+        f = finite_vector(f_measured, "measured force f_measured", 3, "N")
+        x_d = finite_vector(x_d, "desired position x_d", 3, "m")
+        x_d_dot = finite_vector(x_d_dot, "desired velocity x_d_dot", 3, "m/s")
+        x_d_ddot = finite_vector(x_d_ddot, "desired acceleration x_d_ddot", 3, "m/s^2")
+        fd = self.fd if fd is None else real_number(fd, "desired force fd", "N")
         state = self.state if state is None else state
 
         J = np.asarray(self.arm.jacobian(q), dtype=float)
@@ -545,16 +515,16 @@ def simulate_closed_loop(arm, surface, controller, trajectory, duration, q0, q_d
     -------
     ClosedLoopResult
     """
-    duration = _real(duration, "duration", "s", positive=True)
+    duration = real_number(duration, "duration", "s", minimum=0.0, strict=True)
     for value, label in ((substeps, "substeps"), (arm_substeps, "arm_substeps")):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
             raise ValueError(f"{label} = {value!r} is out of range: must be an integer >= 1")
     dT = controller.dT
     samples = max(1, int(round(duration / dT)))
     h = dT / substeps
-    q = _vector(q0, "initial joint positions q0", 3, "rad")
+    q = finite_vector(q0, "initial joint positions q0", 3, "rad")
     q_dot = (np.zeros(3) if q_dot0 is None
-             else _vector(q_dot0, "initial joint velocities q_dot0", 3, "rad/s"))
+             else finite_vector(q_dot0, "initial joint velocities q_dot0", 3, "rad/s"))
 
     def contact(q, q_dot):
         x = np.asarray(arm.forward_kinematics(q), dtype=float)

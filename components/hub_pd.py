@@ -18,6 +18,8 @@ nothing to do, unlike with the noncollocated tip PD (:mod:`components.tip_pd`).
 
 import math
 
+from components.checks import real_number
+
 
 class HubPD:
     """``tau = Kp (x_d / L - theta) + Kd (v_d / L - theta_dot)``.
@@ -33,13 +35,9 @@ class HubPD:
     """
 
     def __init__(self, Kp, Kd, L):
-        for label, value, unit in (("Kp", Kp, "N m/rad"), ("Kd", Kd, "N m s/rad")):
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"gain {label} = {value:g} {unit} is out of range: must be "
-                                 f"finite and >= 0")
-        if not (math.isfinite(L) and L > 0.0):
-            raise ValueError(f"link length L = {L:g} m is out of range: must be finite and > 0")
-        self.Kp, self.Kd, self.L = float(Kp), float(Kd), float(L)
+        self.Kp = real_number(Kp, "gain Kp", "N m/rad", minimum=0.0)
+        self.Kd = real_number(Kd, "gain Kd", "N m s/rad", minimum=0.0)
+        self.L = real_number(L, "link length L", "m", minimum=0.0, strict=True)
 
     def hub_error(self, x_d, theta):
         """Hub angle error ``e = x_d / L - theta`` [rad]."""

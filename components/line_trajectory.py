@@ -16,40 +16,10 @@ import numbers
 import numpy as np
 from numpy.polynomial import polynomial
 
+from components.checks import finite_vector, real_number
+
 NORM_TOLERANCE = 1e-12  # smallest accepted norm of the line direction
 MAX_COEFFICIENTS = 12  # most coefficients accepted by PolynomialProfile
-
-
-def _real(value, label, unit, minimum=None, strict=False, bound=None):
-    """Return ``value`` as a finite float (>= ``minimum``, > if ``strict``), or raise.
-
-    ``bound`` replaces ``minimum`` in the error message.
-    """
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} = {value!r} is not a real number") from None
-    valid, requirement = bool(np.isfinite(number)), "finite"
-    if minimum is not None:
-        valid = valid and (number > minimum if strict else number >= minimum)
-        requirement += f" and {'>' if strict else '>='} {bound or f'{minimum:g}'}"
-    if not valid:
-        raise ValueError(f"{label} = {number:g} {unit} is out of range: must be {requirement}")
-    return number
-
-
-def _vector(value, label, size=None):
-    """Return ``value`` as a finite 1-D float array (of length ``size`` if given), or raise."""
-    try:
-        vector = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} = {value!r} is not a sequence of numbers") from None
-    if vector.ndim != 1 or (size is not None and vector.size != size):
-        expected = "a 1-D sequence" if size is None else f"{size} components"
-        raise ValueError(f"{label} has shape {vector.shape}: expected {expected}")
-    if not np.all(np.isfinite(vector)):
-        raise ValueError(f"{label} = {vector.tolist()} is out of range: must be all finite")
-    return vector
 
 
 class _PathProfile:
@@ -60,8 +30,8 @@ class _PathProfile:
     """
 
     def __init__(self, duration, start_time):
-        self.duration = _real(duration, "duration T", "s", minimum=0.0, strict=True)
-        self.start_time = _real(start_time, "start_time t0", "s", minimum=0.0)
+        self.duration = real_number(duration, "duration T", "s", minimum=0.0, strict=True)
+        self.start_time = real_number(start_time, "start_time t0", "s", minimum=0.0)
 
     def evaluate(self, t):
         """Path coordinate and its first three time derivatives at time ``t`` [s].
@@ -69,7 +39,7 @@ class _PathProfile:
         Returns the floats ``(s, s_dot, s_ddot, s_dddot)``; outside ``[t0, t0 + T]``
         the profile holds its end value with zero derivatives.
         """
-        elapsed = _real(t, "time t", "s") - self.start_time
+        elapsed = real_number(t, "time t", "s") - self.start_time
         if elapsed < 0.0:
             return float(self._local(0.0)[0]), 0.0, 0.0, 0.0
         if elapsed > self.duration:
@@ -79,7 +49,7 @@ class _PathProfile:
     def position(self, t):
         """The path coordinate ``s`` at time ``t`` alone (what :meth:`evaluate` returns
         first, computed the same way)."""
-        elapsed = min(max(_real(t, "time t", "s") - self.start_time, 0.0), self.duration)
+        elapsed = min(max(real_number(t, "time t", "s") - self.start_time, 0.0), self.duration)
         return float(self._local_position(elapsed))
 
     def _local_position(self, elapsed):
@@ -104,7 +74,7 @@ class CubicProfile(_PathProfile):
 
     def __init__(self, length, duration, start_time=0.0):
         super().__init__(duration, start_time)
-        self.length = _real(length, "length L", "m", minimum=0.0)
+        self.length = real_number(length, "length L", "m", minimum=0.0)
 
     def _local(self, elapsed):
         L, T = self.length, self.duration
@@ -145,9 +115,9 @@ class TrapezoidalProfile(_PathProfile):
 
     def __init__(self, length, duration, max_velocity, start_time=0.0):
         super().__init__(duration, start_time)
-        self.length = _real(length, "length L", "m", minimum=0.0)
+        self.length = real_number(length, "length L", "m", minimum=0.0)
         L, T = self.length, self.duration
-        self.max_velocity = _real(max_velocity, "max_velocity v_max", "m/s",
+        self.max_velocity = real_number(max_velocity, "max_velocity v_max", "m/s",
                                   minimum=L / T, bound=f"L/T = {L / T:g} m/s")
         if self.max_velocity >= 2.0 * L / T:
             self.peak_velocity, self.acceleration_time = 2.0 * L / T, T / 2.0
@@ -187,7 +157,7 @@ class PolynomialProfile(_PathProfile):
 
     def __init__(self, coefficients, duration, start_time=0.0):
         super().__init__(duration, start_time)
-        c = _vector(coefficients, "coefficients c")
+        c = finite_vector(coefficients, "coefficients c")
         if not 1 <= c.size <= MAX_COEFFICIENTS:
             raise ValueError(f"coefficients c has {c.size} entries: "
                              f"must be 1 to {MAX_COEFFICIENTS} finite numbers")
@@ -226,10 +196,10 @@ class LineTrajectory:
     """
 
     def __init__(self, start, direction, profile):
-        self.start = _vector(start, "start x_start")
+        self.start = finite_vector(start, "start x_start")
         if not 1 <= self.start.size <= 3:
             raise ValueError(f"start x_start has {self.start.size} coordinates: must have 1 to 3")
-        u = _vector(direction, "direction u")
+        u = finite_vector(direction, "direction u")
         if u.size != self.start.size:
             raise ValueError(f"direction u has {u.size} coordinates but start x_start has "
                              f"{self.start.size}: they must have the same length")
@@ -282,12 +252,13 @@ class VirtualEnergyMeter:
 
     def power(self, force, velocity):
         """Virtual power ``P = f_fb . v_d`` [W]."""
-        f = _vector(force, "force f_fb", self.n)
-        return float(f @ _vector(velocity, "velocity v_d", self.n))
+        f = finite_vector(force, "force f_fb", self.n)
+        return float(f @ finite_vector(velocity, "velocity v_d", self.n))
 
     def advance(self, force, x_before, x_after):
         """Add ``f_fb . (x_after - x_before)`` to :attr:`energy`; return the new energy [J]."""
-        f = _vector(force, "force f_fb", self.n)
-        step = _vector(x_after, "x_after", self.n) - _vector(x_before, "x_before", self.n)
+        f = finite_vector(force, "force f_fb", self.n)
+        step = (finite_vector(x_after, "x_after", self.n)
+                - finite_vector(x_before, "x_before", self.n))
         self.energy += float(f @ step)
         return self.energy

@@ -97,6 +97,8 @@ import copy
 import math
 from dataclasses import dataclass
 
+from components.checks import real_number
+
 IMPEDANCE = "impedance"
 ADMITTANCE = "admittance"
 CAUSALITIES = (IMPEDANCE, ADMITTANCE)
@@ -108,29 +110,12 @@ CASE_NUMBERS = {"1": 1.0, "2": 2.0, "3": 3.0, "4.1": 4.1, "4.2": 4.2, "carry": 0
 """Numeric code of each case label (e.g. for a real-valued FMU output)."""
 
 
-def _finite(value, label, minimum=None, strict=False, unit=""):
-    """Return ``value`` as a finite float (>= or > ``minimum``), or raise ValueError."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} = {value!r} is not a real number") from None
-    valid = math.isfinite(number)
-    requirement = "finite"
-    if minimum is not None:
-        valid = valid and (number > minimum if strict else number >= minimum)
-        requirement += f" and {'>' if strict else '>='} {minimum:g}"
-    if not valid:
-        unit = f" {unit}" if unit else ""
-        raise ValueError(f"{label} = {number:g}{unit} is out of range: must be {requirement}")
-    return number
-
-
 def _period(dT):
-    return _finite(dT, "sampling period dT", minimum=0.0, strict=True, unit="s")
+    return real_number(dT, "sampling period dT", minimum=0.0, strict=True, unit="s")
 
 
 def _initial_energy(E0):
-    return _finite(E0, "initial energy E0", minimum=0.0)
+    return real_number(E0, "initial energy E0", minimum=0.0)
 
 
 class PassivityObserver:
@@ -168,7 +153,7 @@ class PassivityObserver:
         network (port convention; any number of ports).  Returns ``E_obsv(n)``."""
         total = 0.0
         for i, power in enumerate(powers):
-            total += _finite(power, f"power[{i}]")
+            total += real_number(power, f"power[{i}]")
         self.energy += self.dT * total
         self.minimum = min(self.minimum, self.energy)
         self.samples += 1
@@ -180,7 +165,7 @@ class PassivityObserver:
         if len(efforts) != len(flows):
             raise ValueError(f"{len(efforts)} efforts but {len(flows)} flows: "
                              f"need one effort and one flow per port")
-        powers = [_finite(f, f"effort[{i}]") * _finite(v, f"flow[{i}]")
+        powers = [real_number(f, f"effort[{i}]") * real_number(v, f"flow[{i}]")
                   for i, (f, v) in enumerate(zip(efforts, flows))]
         return self.update(*powers)
 
@@ -404,10 +389,10 @@ class TwoPortPassivity:
         at an admittance port ``f_*_in`` is the input effort and ``v_*`` the network's
         flow.  Non-finite inputs raise ValueError naming the input.
         """
-        v_l = _finite(v_left, "v_left")
-        v_r = _finite(v_right, "v_right")
-        f_l = _finite(f_left_in, "f_left_in")
-        f_r = _finite(f_right_in, "f_right_in")
+        v_l = real_number(v_left, "v_left")
+        v_r = real_number(v_right, "v_right")
+        f_l = real_number(f_left_in, "f_left_in")
+        f_r = real_number(f_right_in, "f_right_in")
         sign = self._sign_right
         power_left, power_right = f_l * v_l, sign * f_r * v_r
         series_left = self.left_causality == IMPEDANCE
@@ -526,7 +511,7 @@ class SeriesPassivityController:
     def step(self, v2, v3, f2, f3):
         """One sample; returns a :class:`SeriesPCResult`."""
         for value, label in ((v2, "v2"), (v3, "v3"), (f2, "f2"), (f3, "f3")):
-            _finite(value, label)
+            real_number(value, label)
         r = self._two_port.step(v2, v3, f2, f3)
         return SeriesPCResult(
             f1=r.f_left, f4=r.f_right, alpha1=r.alpha_left, alpha2=r.alpha_right,
@@ -609,8 +594,8 @@ class ParallelPassivityController:
 
     def step(self, f, v_model):
         """One sample; returns a :class:`ParallelPCResult`."""
-        f = _finite(f, "f")
-        v_model = _finite(v_model, "v_model")
+        f = real_number(f, "f")
+        v_model = real_number(v_model, "v_model")
         books = self._books
         _, beta, _, d, _, before = books.advance(self.dT * f * v_model, 0.0, f * f, 0.0)
         return ParallelPCResult(

@@ -13,19 +13,8 @@ network view: the controller output is fed back to it as a virtual force ``f_fb`
 
 import math
 
+from components.checks import real_number
 from components.line_trajectory import VirtualEnergyMeter
-
-
-def _finite(value, label, unit, minimum=None):
-    """Return ``value`` as a finite float (>= ``minimum`` if given), or raise ValueError."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} = {value!r} is not a real number") from None
-    if not (math.isfinite(number) and (minimum is None or number >= minimum)):
-        requirement = "finite" if minimum is None else f"finite and >= {minimum:g}"
-        raise ValueError(f"{label} = {number:g} {unit} is out of range: must be {requirement}")
-    return number
 
 
 class SineTrajectory:
@@ -50,15 +39,15 @@ class SineTrajectory:
     """
 
     def __init__(self, amplitude, omega, phase=0.0, offset=0.0):
-        self.amplitude = _finite(amplitude, "amplitude A", "m")
-        self.omega = _finite(omega, "angular frequency omega", "rad/s", minimum=0.0)
-        self.phase = _finite(phase, "phase", "rad")
-        self.offset = _finite(offset, "offset", "m")
+        self.amplitude = real_number(amplitude, "amplitude A", "m")
+        self.omega = real_number(omega, "angular frequency omega", "rad/s", minimum=0.0)
+        self.phase = real_number(phase, "phase", "rad")
+        self.offset = real_number(offset, "offset", "m")
         self.meter = VirtualEnergyMeter(1)
 
     def evaluate(self, t):
         """Desired ``(x_d, v_d, a_d)`` [m, m/s, m/s^2] at time ``t`` [s], as floats."""
-        angle = self.omega * _finite(t, "time t", "s") + self.phase
+        angle = self.omega * real_number(t, "time t", "s") + self.phase
         s, c = math.sin(angle), math.cos(angle)
         A, w = self.amplitude, self.omega
         return self.offset + A * s, A * w * c, -A * w * w * s
@@ -74,7 +63,7 @@ class SineTrajectory:
     def advance(self, f_fb, t, h):
         """Add the energy of one step ``[t, t + h]`` with ``f_fb`` held,
         ``f_fb (x_d(t + h) - x_d(t))``; return the accumulated energy [J]."""
-        h = _finite(h, "step h", "s", minimum=0.0)
+        h = real_number(h, "step h", "s", minimum=0.0)
         return self.meter.advance([f_fb], [self.position(t)], [self.position(t + h)])
 
     @property

@@ -10,21 +10,7 @@ between the moving reference and the tip, so the controller two-port starts with
 energy of the stretched spring, ``E(0) = 0.5 Kp e(0)^2`` (:meth:`TipPD.initial_energy`).
 """
 
-import math
-
-
-def _finite(value, label, minimum=None, unit=""):
-    """Return ``value`` as a finite float (>= ``minimum`` if given), or raise ValueError."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} = {value!r} is not a real number") from None
-    valid = math.isfinite(number) and (minimum is None or number >= minimum)
-    if not valid:
-        requirement = "finite" if minimum is None else f"finite and >= {minimum:g}"
-        unit = f" {unit}" if unit else ""
-        raise ValueError(f"{label} = {number:g}{unit} is out of range: must be {requirement}")
-    return number
+from components.checks import real_number
 
 
 class TipPD:
@@ -39,19 +25,19 @@ class TipPD:
     """
 
     def __init__(self, Kp, Kd):
-        self.Kp = _finite(Kp, "proportional gain Kp", 0.0, "N m/m")
-        self.Kd = _finite(Kd, "derivative gain Kd", 0.0, "N m s/m")
+        self.Kp = real_number(Kp, "proportional gain Kp", "N m/m", minimum=0.0)
+        self.Kd = real_number(Kd, "derivative gain Kd", "N m s/m", minimum=0.0)
 
     def torque(self, x_d, v_d, y, v_e):
         """Control torque ``tau`` [N m]; non-finite inputs raise ValueError naming them."""
-        x_d = _finite(x_d, "desired tip position x_d")
-        v_d = _finite(v_d, "desired tip velocity v_d")
-        y = _finite(y, "tip position y")
-        v_e = _finite(v_e, "tip velocity v_e")
+        x_d = real_number(x_d, "desired tip position x_d")
+        v_d = real_number(v_d, "desired tip velocity v_d")
+        y = real_number(y, "tip position y")
+        v_e = real_number(v_e, "tip velocity v_e")
         return self.Kp * (x_d - y) + self.Kd * (v_d - v_e)
 
     def initial_energy(self, x_d0, y0):
         """``E(0) = 0.5 Kp (x_d(0) - y(0))^2``: the PO's initial energy."""
-        error = _finite(x_d0, "initial desired tip position x_d0") - _finite(
+        error = real_number(x_d0, "initial desired tip position x_d0") - real_number(
             y0, "initial tip position y0")
         return 0.5 * self.Kp * error * error

@@ -28,7 +28,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from components.closed_chain.inverse_dynamics import _finite
+from components.checks import finite_vector
 from components.closed_chain.mechanism import ClosedChainMechanism
 
 
@@ -94,9 +94,9 @@ class ConstrainedDynamics:
         followed by :meth:`project`.
         """
         n, size = self._n, self.mech.n_joints
-        force = _finite(force, "force", n)
-        rate = np.zeros(n) if force_rate is None else _finite(force_rate, "force_rate", n)
-        eta, eta_d = _finite(eta, "eta", size), _finite(eta_d, "eta_d", size)
+        force = finite_vector(force, "force", n)
+        rate = np.zeros(n) if force_rate is None else finite_vector(force_rate, "force_rate", n)
+        eta, eta_d = finite_vector(eta, "eta", size), finite_vector(eta_d, "eta_d", size)
         h = float(h)
         if not (np.isfinite(h) and h > 0.0):
             raise ValueError(f"h = {h!r} s is out of range: must be finite and > 0")

@@ -50,22 +50,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from components.checks import finite_vector
 from components.closed_chain.mechanism import ClosedChainMechanism
 
 RELATIVE_TIME_STEP = 1e-4  # central-difference step, relative to the motion's time scale
-
-
-def _finite(value, label, size=None) -> np.ndarray:
-    """``value`` as a finite float array (of length ``size``), else ``ValueError`` naming it."""
-    try:
-        array = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} = {value!r} is not an array of numbers") from None
-    if array.ndim != 1 or (size is not None and array.size != size):
-        raise ValueError(f"{label} has shape {array.shape}: expected ({size},)")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{label} = {array.tolist()} contains NaN or Inf")
-    return array
 
 
 def _band(eps) -> float:
@@ -104,9 +92,9 @@ def consistency_residual(mech: ClosedChainMechanism, eta, eta_d, eta_dd) -> floa
     Zero at a drive singularity iff the accelerations are realisable with bounded forces.
     Units of the dependent row of (8) (N m for the 2-RPR's ``theta_2`` row).
     """
-    eta = _finite(eta, "eta", mech.n_joints)
-    eta_d = _finite(eta_d, "eta_d", mech.n_joints)
-    eta_dd = _finite(eta_dd, "eta_dd", mech.n_joints)
+    eta = finite_vector(eta, "eta", mech.n_joints)
+    eta_d = finite_vector(eta_d, "eta_d", mech.n_joints)
+    eta_dd = finite_vector(eta_dd, "eta_dd", mech.n_joints)
     c = mech.consistency_coefficients(eta)
     return float(c @ dynamic_rhs(mech, eta, eta_d, eta_dd))
 
@@ -254,12 +242,12 @@ def inverse_dynamics(mech: ClosedChainMechanism, eta, eta_d, eta_dd, eta_ddd, ep
     if mode not in ("robust", "plain"):
         raise ValueError(f"mode = {mode!r}: must be 'robust' or 'plain'")
     size = mech.n_joints
-    eta = _finite(eta, "eta", size)
-    eta_d = _finite(eta_d, "eta_d", size)
-    eta_dd = _finite(eta_dd, "eta_dd", size)
-    eta_ddd = _finite(eta_ddd, "eta_ddd", size)
+    eta = finite_vector(eta, "eta", size)
+    eta_d = finite_vector(eta_d, "eta_d", size)
+    eta_dd = finite_vector(eta_dd, "eta_dd", size)
+    eta_ddd = finite_vector(eta_ddd, "eta_ddd", size)
     rate_exact = eta_dddd is not None
-    eta_dddd = np.zeros(size) if eta_dddd is None else _finite(eta_dddd, "eta_dddd", size)
+    eta_dddd = np.zeros(size) if eta_dddd is None else finite_vector(eta_dddd, "eta_dddd", size)
     n, k = mech.n_actuators, mech.dependent_row
 
     m, m_dot = mech.mass_matrix(eta), mech.mass_matrix_rate(eta, eta_d)

@@ -20,23 +20,13 @@ import numpy as np
 from numpy.polynomial import polynomial
 from scipy.optimize import brentq
 
+from components.checks import real_number
 from components.closed_chain.inverse_dynamics import consistency_residual
 from components.closed_chain.mechanism import ClosedChainMechanism, WorkspaceError
 
 PATH_SAMPLES = 400  # grid on [0, L] on which the singularity angle's sign change is sought
 OVERSHOOT_SAMPLES = 4001  # grid on [0, T] on which s and s_dot are checked
 WRAP_LIMIT = np.pi / 2  # a sign change between angles larger than this is a wrap-around
-
-
-def _real(value, label, unit, positive=False) -> float:
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{label} = {value!r} is not a real number") from None
-    if not np.isfinite(number) or (positive and number <= 0.0):
-        raise ValueError(f"{label} = {number!r} {unit} is out of range: must be finite"
-                         + (" and > 0" if positive else ""))
-    return number
 
 
 def _line(start, direction):
@@ -105,7 +95,7 @@ def singular_path_length(mech: ClosedChainMechanism, start, direction, length, g
     there is none or the path leaves the workspace first.
     """
     start, u = _line(start, direction)
-    length = _real(length, "length L", "m", positive=True)
+    length = real_number(length, "length L", "m", minimum=0.0, strict=True)
     return _singular_point(mech, start, u, length, guess)[0]
 
 
@@ -129,8 +119,8 @@ def consistent_acceleration(mech: ClosedChainMechanism, start, direction, Ld, vP
     assembly branch at ``Ld`` is reached by continuation along the path from ``guess``.
     """
     start, u = _line(start, direction)
-    Ld = _real(Ld, "Ld", "m")
-    vP = _real(vP, "vP", "m/s")
+    Ld = real_number(Ld, "Ld", "m")
+    vP = real_number(vP, "vP", "m/s")
     etas = _track(mech, start, u, np.linspace(0.0, Ld, 41), guess)
     if len(etas) < 41:
         raise ValueError(f"s = Ld = {Ld:g} m is not reachable along the path")
@@ -186,14 +176,16 @@ class ConsistentTrajectory(PolynomialLineMotion):
 def cubic_motion(start, direction, length, duration) -> PolynomialLineMotion:
     """The naive rest-to-rest cubic ``s = 3 L t^2 / T^2 - 2 L t^3 / T^3``."""
     start, u = _line(start, direction)
-    L, T = _real(length, "length L", "m", True), _real(duration, "duration T", "s", True)
+    L = real_number(length, "length L", "m", minimum=0.0, strict=True)
+    T = real_number(duration, "duration T", "s", minimum=0.0, strict=True)
     return PolynomialLineMotion(start, u, np.array([0.0, 0.0, 3 * L / T ** 2, -2 * L / T ** 3]), T)
 
 
 def cubic_crossing_time(length, duration, Ld) -> float:
     """Time at which the naive cubic ``s = 3 L t^2/T^2 - 2 L t^3/T^3`` reaches ``Ld``."""
-    L, T = _real(length, "length L", "m", True), _real(duration, "duration T", "s", True)
-    Ld = _real(Ld, "Ld", "m")
+    L = real_number(length, "length L", "m", minimum=0.0, strict=True)
+    T = real_number(duration, "duration T", "s", minimum=0.0, strict=True)
+    Ld = real_number(Ld, "Ld", "m")
     if not 0.0 < Ld < L:
         raise ValueError(f"Ld = {Ld:g} m is out of range: must be in (0, L = {L:g} m)")
     return float(brentq(lambda r: 3 * r ** 2 - 2 * r ** 3 - Ld / L, 0.0, 1.0, xtol=1e-15)) * T
@@ -249,9 +241,9 @@ def design_consistent_trajectory(mech: ClosedChainMechanism, start, direction, l
         ``s`` / ``s_dot`` overshoot (``s`` outside ``[0, L]``, ``s_dot < 0``).
     """
     start, u = _line(start, direction)
-    length = _real(length, "length L", "m", positive=True)
-    duration = _real(duration, "duration T", "s", positive=True)
-    Td, vP = _real(Td, "Td", "s"), _real(vP, "vP", "m/s")
+    length = real_number(length, "length L", "m", minimum=0.0, strict=True)
+    duration = real_number(duration, "duration T", "s", minimum=0.0, strict=True)
+    Td, vP = real_number(Td, "Td", "s"), real_number(vP, "vP", "m/s")
     if not 0.0 < Td < duration:
         raise ValueError(f"Td = {Td:g} s is out of range: must be in (0, T = {duration:g} s)")
     Ld, eta = _singular_point(mech, start, u, length, guess)
