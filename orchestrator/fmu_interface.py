@@ -102,8 +102,8 @@ class FmuInterface:
             deps = ", ".join(sorted(self.feedthrough[p.name])) if p.causality == "output" else ""
             if p.causality == "output" and not deps:
                 deps = "(none)"
-            lines.append(f"| `{p.name}` | {p.causality} | {p.unit or ''} | {p.start} | {span} "
-                         f"| {deps} | {p.description} |")
+            lines.append(f"| `{p.name}` | {p.causality} | {p.unit or ''} | {_shown(p.start)} "
+                         f"| {span} | {deps} | {p.description} |")
         return "\n".join(lines)
 
     def port(self, name: str, causality: str, component: str) -> Port:
@@ -113,6 +113,16 @@ class FmuInterface:
             raise unknown_name(f"{causality} of component {component!r}", name,
                                self.names(causality))
         return port
+
+
+def _shown(start) -> str:
+    """A start value as the tables show it: reals to 10 significant digits (a start that a
+    model computes, e.g. the initial actuator forces, differs in the last of its 16 digits
+    from one numpy/LAPACK build to another), anything else as written."""
+    try:
+        return f"{float(start):.10g}"
+    except (TypeError, ValueError):
+        return str(start)
 
 
 def _number(text) -> Optional[float]:
