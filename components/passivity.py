@@ -118,6 +118,25 @@ def _initial_energy(E0):
     return real_number(E0, "initial energy E0", minimum=0.0)
 
 
+def pc_gain(deficit, dT, q):
+    """The PC law: the gain that dissipates ``deficit`` in one sample of ``dT``.
+
+    ``alpha = -W_paper / v^2 = deficit / (dT v^2)`` for a series PC (``q = v^2``, the
+    paper's case 2 and 3 law), ``beta = deficit / (dT f^2)`` for a parallel PC
+    (``q = f^2``). 0 when the PC cannot act on this sample: no deficit, ``q = 0`` or a
+    gain that would overflow (the deficit is then carried over).
+    """
+    if not (deficit > 0.0 and _can_act(q, deficit, dT)):
+        return 0.0
+    return deficit / (dT * q)
+
+
+def _can_act(q, deficit, dT):
+    """True when a PC acting on the squared variable ``q`` has a finite gain for ``deficit``."""
+    scale = dT * q
+    return q > 0.0 and scale > 0.0 and math.isfinite(2.0 * deficit / scale)
+
+
 class PassivityObserver:
     """Plain passivity observer, eq. (2): ``E_obsv(n) = dT sum_k sum_i p_i(k) + E(0)``.
 
@@ -195,10 +214,6 @@ class _Bookkeeper:
         self.dissipated_left = self.dissipated_right = 0.0
         self.samples = self.active_left = self.active_right = 0
 
-    def _can_act(self, q, deficit):
-        scale = self.dT * q
-        return q > 0.0 and scale > 0.0 and math.isfinite(2.0 * deficit / scale)
-
     def advance(self, p_left, p_right, q_left, q_right):
         previous = self.after
         energy = previous + p_left + p_right
@@ -224,13 +239,14 @@ class _Bookkeeper:
                 case, d_left = "4.2", deficit
         else:
             case, d_left = "carry", deficit
-        can_left, can_right = self._can_act(q_left, deficit), self._can_act(q_right, deficit)
+        can_left = _can_act(q_left, deficit, self.dT)
+        can_right = _can_act(q_right, deficit, self.dT)
         if not can_left:
             d_left, d_right = 0.0, d_right + d_left
         if not can_right:
             d_left, d_right = (d_left + d_right if can_left else 0.0), 0.0
-        gain_left = d_left / (self.dT * q_left) if d_left > 0.0 else 0.0
-        gain_right = d_right / (self.dT * q_right) if d_right > 0.0 else 0.0
+        gain_left = pc_gain(d_left, self.dT, q_left)
+        gain_right = pc_gain(d_right, self.dT, q_right)
         self.after = (energy + d_right) + d_left
         self.dissipated_left += d_left
         self.dissipated_right += d_right

@@ -26,9 +26,10 @@ observer (:class:`components.passivity.PassivityObserver`, eq. (2) of Ryu, Kwon 
 Hannaford, with the power into the coupling at both ports) is ``E_obs = -sum G``. When
 the flow side steps, a series PC at its port (the coupling gives it its effort) acts on
 the deficit observed so far, ``alpha = -E_obs / (h |v_F|^2)`` if ``E_obs < 0`` (the PC law
-of the paper's case 2), adding ``s alpha v_F`` to the effort delivered (``s = +1`` for
-``into="effort"``, ``-1`` otherwise), with ``|alpha v_F|`` at most ``|e_F|`` (beyond it the
-flow side's own explicit integration of the damping force overshoots and returns energy:
+of the paper's case 2, :func:`components.passivity.pc_gain`, which the two-port's PCs use),
+adding ``s alpha v_F`` to the effort delivered (``s = +1`` for ``into="effort"``, ``-1``
+otherwise), with ``|alpha v_F|`` at most ``|e_F|`` (beyond it the flow side's own explicit
+integration of the damping force overshoots and returns energy:
 measured, an uncapped PC makes the oscillator below diverge); what the cap or a zero flow
 leaves is carried over. The audit books what the side then really received, so the next
 observation includes what the PC did dissipate; what the last step of a run generates is
@@ -42,7 +43,7 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
-from components.passivity import PassivityObserver
+from components.passivity import PassivityObserver, pc_gain
 
 from .errors import ConfigurationError
 from .system import Bond, System, split_port
@@ -117,13 +118,13 @@ class BondAudit:
         side = self.flow_side
         v, e = outputs[side.own], inputs[side.given]
         q = float(v @ v)
-        if q == 0.0:
-            return  # a PC cannot act on zero flow: the deficit is carried over
-        alpha = -self.observer.energy / (self.h * q)
+        alpha = pc_gain(-self.observer.energy, self.h, q)  # 0 on zero flow: carried over
+        if alpha == 0.0:
+            return
         # The PC's force never exceeds the coupling's own effort: a larger damping force,
         # integrated explicitly by the flow side, would overshoot and feed energy back.
         alpha = min(alpha, float(np.linalg.norm(e)) / float(np.sqrt(q)))
-        if alpha > 0.0 and np.isfinite(alpha):
+        if alpha > 0.0:
             inputs[side.given] = e + self.sign * alpha * v
             self.pc_actions += 1
 

@@ -8,11 +8,16 @@ class ConfigurationError(ValueError):
     """A system description, parameter or command-line value that cannot be used."""
 
 
-def unknown_name(kind: str, name: str, valid: Iterable[str]) -> ConfigurationError:
-    """The error for a name that is not one of ``valid``; the message lists them."""
+def unknown_name(kind: str, name: str, valid: Iterable[str],
+                 owner: str = "") -> ConfigurationError:
+    """The error for a name that is not one of ``valid``; the message lists them.
+
+    ``owner`` says whose ``kind`` it is (e.g. ``"of component 'surface'"``)."""
     names = sorted(valid)
     listing = ", ".join(names) if names else "(none)"
-    return ConfigurationError(f"unknown {kind} {name!r}; valid {kind}s: {listing}")
+    whose = f" {owner}" if owner else ""
+    return ConfigurationError(f"unknown {kind} {name!r}{whose}; valid {kind}s{whose}: "
+                              f"{listing}")
 
 
 class SimulationError(RuntimeError):

@@ -110,8 +110,8 @@ class FmuInterface:
         """The port ``name`` with the given causality, or an error listing the valid ones."""
         port = self.ports.get(name)
         if port is None or port.causality != causality:
-            raise unknown_name(f"{causality} of component {component!r}", name,
-                               self.names(causality))
+            raise unknown_name(causality, name, self.names(causality),
+                               f"of component {component!r}")
         return port
 
 

@@ -112,7 +112,13 @@ def resolve_fmu(reference: str, fmu_dir: Optional[Path] = None, fmi_version: int
     path = Path(reference)
     if reference.endswith(".fmu") or path.is_file():
         if not path.is_file():
-            raise ConfigurationError(f"FMU file {reference} does not exist")
+            beside = sorted(p.name for p in path.parent.glob("*.fmu")) \
+                if path.parent.is_dir() else []
+            raise ConfigurationError(
+                f"FMU file {reference} does not exist; "
+                + (f"the FMUs in {path.parent}: {', '.join(beside)}" if beside else
+                   f"no FMU in {path.parent}")
+                + f"; or one of our FMU types: {', '.join(fmu_build.identifiers())}")
         return path
     if reference not in fmu_build.identifiers():
         raise unknown_name("FMU type", reference, fmu_build.identifiers())

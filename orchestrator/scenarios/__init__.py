@@ -45,7 +45,7 @@ class Scenario:
         names = {p.name for p in self.design_parameters}
         for name in values:
             if name not in names:
-                raise unknown_name(f"design parameter of scenario {self.name!r}", name, names)
+                raise unknown_name("design parameter", name, names, f"of scenario {self.name!r}")
         try:
             arguments = {p.name: float(values.get(p.name, p.default))
                          for p in self.design_parameters}

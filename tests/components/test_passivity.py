@@ -17,6 +17,7 @@ from components.passivity import (
     PassivityObserver,
     SeriesPassivityController,
     TwoPortPassivity,
+    pc_gain,
 )
 
 TOL = 1e-12
@@ -572,3 +573,14 @@ def test_non_finite_parallel_and_observer_inputs_are_named():
 def test_bad_choices_are_refused(kwargs, name):
     with pytest.raises(ValueError, match=name):
         TwoPortPassivity(1e-3, **kwargs)
+
+
+def test_pc_gain_dissipates_the_deficit_in_one_sample_or_carries_it():
+    """The PC law shared by the two-port's PCs and the coupling PC of the energy audit:
+    ``alpha dT v^2`` is the deficit; no deficit, zero flow or an overflowing gain: 0."""
+    dT, v = 1e-3, 0.2
+    alpha = pc_gain(0.05, dT, v * v)
+    assert alpha == pytest.approx(0.05 / (dT * v * v), rel=1e-15)
+    assert alpha * dT * v * v == pytest.approx(0.05, rel=1e-15)
+    assert pc_gain(0.0, dT, v * v) == 0.0 and pc_gain(-1.0, dT, v * v) == 0.0
+    assert pc_gain(0.05, dT, 0.0) == 0.0 and pc_gain(1e300, dT, 1e-300) == 0.0

@@ -15,6 +15,8 @@ from orchestrator.master import Master
 from orchestrator.run import execute
 from orchestrator.system import System
 
+from archive_files import make_zip
+
 HERE = Path(__file__).resolve().parent
 
 
@@ -116,17 +118,6 @@ def test_a_model_description_that_lies_about_a_variable(package_fmus, tmp_path, 
         Master(system.resolve()).run()
     assert raised.value.component == "surface" and raised.value.call == "fmi2GetReal"
     assert "value reference(s) [999] are not real variables of this FMU" in str(raised.value)
-
-
-def make_zip(path: Path, entries: dict, link: str = None) -> Path:
-    with zipfile.ZipFile(path, "w") as archive:
-        for name, data in entries.items():
-            archive.writestr(name, data)
-        if link:
-            info = zipfile.ZipInfo(link)
-            info.external_attr = (0o120777 << 16)
-            archive.writestr(info, "/etc/passwd")
-    return path
 
 
 @pytest.mark.parametrize("entries, link, words", [

@@ -156,7 +156,7 @@ def test_bad_parameter_fails_at_initialisation_naming_it(package_fmus):
 def test_unknown_names_list_the_valid_ones(package_fmus):
     system = surface_probe()
     system.connect("trajectory.x_d[1]", "surface.position")
-    with pytest.raises(ConfigurationError, match=r"unknown input of component 'surface'.*"
+    with pytest.raises(ConfigurationError, match=r"unknown input 'position' of component 'surface'.*"
                                                   r"valid .*v\[3\], x\[1\]"):
         system.resolve()
     system = surface_probe()
@@ -170,7 +170,7 @@ def test_unknown_names_list_the_valid_ones(package_fmus):
     with pytest.raises(ConfigurationError, match="valid system parameters: damping, "
                                                  "stiffness, surface_x"):
         system.set("stiff", 1.0)
-    with pytest.raises(ConfigurationError, match=r"unknown parameter of component 'surface'"):
+    with pytest.raises(ConfigurationError, match=r"unknown parameter 'q' of component 'surface'"):
         system.set("surface.q", 1.0)
 
 

@@ -10,6 +10,8 @@ from orchestrator.master import Master
 from orchestrator.scenarios import get
 from orchestrator.ssp import ANNOTATION_TYPE, NS, open_ssp, validate_ssd, write_ssp
 
+from archive_files import make_zip
+
 
 def test_round_trip_gives_identical_system_and_results(package_fmus, tmp_path):
     system = get("surface-probe").system()
@@ -46,16 +48,11 @@ def test_exported_ssd_is_valid_ssp_with_flattened_bindings(package_fmus, tmp_pat
     assert root.find("ssd:Units/ssc:Unit[@name='N/m']/ssc:BaseUnit", NS).get("kg") == "1"
 
 
-def make_zip(path, entries):
-    with zipfile.ZipFile(path, "w") as archive:
-        for name, data in entries.items():
-            archive.writestr(name, data)
-    return path
-
-
-@pytest.mark.parametrize("entry", ["../evil.txt", "/abs/evil.txt", "resources/../../x"])
-def test_unsafe_archive_entries_are_refused_before_extraction(tmp_path, entry):
-    path = make_zip(tmp_path / "bad.ssp", {"SystemStructure.ssd": "<x/>", entry: "boom"})
+@pytest.mark.parametrize("entry, link", [("../evil.txt", None), ("/abs/evil.txt", None),
+                                         ("resources/../../x", None),
+                                         ("resources/x", "resources/passwd.fmu")])
+def test_unsafe_archive_entries_are_refused_before_extraction(tmp_path, entry, link):
+    path = make_zip(tmp_path / "bad.ssp", {"SystemStructure.ssd": "<x/>", entry: "boom"}, link)
     with pytest.raises(ConfigurationError, match="unsafe archive entry"):
         with open_ssp(path):
             pass
@@ -100,3 +97,34 @@ def test_string_and_numpy_system_parameter_values_keep_their_type(package_fmus, 
     with open_ssp(path) as loaded:
         assert loaded.parameters["stiffness"].value == 2.5e4
         assert loaded.parameters["mode"].value == "robust"
+
+
+def _edited_ssp(source, target, old, new):
+    """A copy of the SSP ``source`` with ``old`` replaced by ``new`` in its SSD."""
+    with zipfile.ZipFile(source) as original, zipfile.ZipFile(target, "w") as edited:
+        for item in original.infolist():
+            data = original.read(item)
+            if item.filename == "SystemStructure.ssd":
+                assert old.encode() in data
+                data = data.replace(old.encode(), new.encode())
+            edited.writestr(item, data)
+    return target
+
+
+def test_ssp_naming_a_missing_fmu_or_an_unknown_port_lists_the_valid_names(package_fmus,
+                                                                          tmp_path):
+    path = write_ssp(get("surface-probe").system(), tmp_path / "probe.ssp")
+    missing = _edited_ssp(path, tmp_path / "missing.ssp", 'source="resources/CompliantSurface',
+                          'source="resources/Nowhere')
+    with pytest.raises(ConfigurationError) as raised:
+        with open_ssp(missing) as loaded:
+            loaded.resolve()
+    text = str(raised.value)
+    assert "Nowhere.fmu does not exist" in text
+    assert "CompliantSurface.fmu, LineTrajectory.fmu" in text  # what the archive holds
+    unknown = _edited_ssp(path, tmp_path / "unknown.ssp", 'startConnector="x_d[1]"',
+                          'startConnector="x_desired[1]"')
+    with pytest.raises(ConfigurationError) as raised:
+        with open_ssp(unknown) as loaded:
+            loaded.resolve()
+    assert "x_desired[1]" in str(raised.value) and "x_d[1]" in str(raised.value)
