@@ -7,8 +7,9 @@ keeps sampling at about 2 ms (``m h`` with ``m = round(2 ms / h)``). For each st
 energy audit of the ``contact`` bond gives the largest energy the coupling had generated
 at any time, relative to the contact work (the peak elastic energy stored in the
 surface). The *critical step* is the first step of the grid at which that ratio exceeds
-1 % (or the run goes unstable). At the grid step nearest 1.5 times the critical step the
-run is repeated with the coupling PC, and both are compared with a fine-step reference
+1 % (or the run goes unstable). At the step nearest 1.5 times the critical step that
+divides the controller's period (its multiple of the critical step is in the row's case)
+the run is repeated with the coupling PC, and both are compared with a fine-step reference
 (peak normal force, final position).
 """
 from __future__ import annotations
@@ -55,8 +56,8 @@ def contact_run(step: float, coupling_pc: bool = False, stop: float = 1.5) -> di
 
 def contact_study(steps: Sequence[float] = STEPS, stop: float = 1.5,
                   out: Optional[Path] = None) -> List[dict]:
-    """The study's rows (reference, the step grid, the critical step, 1.5 times it with
-    and without the PC); written to ``out/coupling_study.csv`` if ``out`` is given."""
+    """The study's rows (reference, the step grid, the critical step, about 1.5 times it
+    with and without the PC); written to ``out/coupling_study.csv`` if ``out`` is given."""
     reference = dict(case="reference", **contact_run(REFERENCE_STEP, stop=stop))
     rows = [reference]
     critical = None
@@ -68,9 +69,10 @@ def contact_study(steps: Sequence[float] = STEPS, stop: float = 1.5,
             critical = row
             row["case"] = "critical"
     if critical is not None:
-        larger = 1.5 * critical["step_s"]
         for pc in (False, True):
-            rows.append(dict(case="1.5 x critical", **contact_run(larger, pc, stop)))
+            row = contact_run(1.5 * critical["step_s"], pc, stop)
+            # the step actually run divides the controller's period: say which multiple it is
+            rows.append(dict(case=f"{row['step_s'] / critical['step_s']:.3g} x critical", **row))
     for row in rows:
         row["force_error_N"] = row["peak_normal_force_N"] - reference["peak_normal_force_N"]
         row["x_error_m"] = row["final_x_m"] - reference["final_x_m"]
