@@ -128,7 +128,7 @@ class FmuInstance:
             self._instantiate()
             self._component = self._fmu.component
         except Exception as error:
-            raise SimulationError(self.name, f"{self.FMI}Instantiate", None,
+            raise SimulationError(self.name, f"{self.FMI}Instantiate", start_time,
                                   self._recent_messages(0), detail=str(error)) from None
         self._instantiated = True
 

@@ -65,13 +65,14 @@ Relative difference of one variable: ``max |ours - tool| / max |ours|`` over the
 time grid (the common communication points), and the table gives the maximum over every
 output both record, with the variable where it occurs.
 
-Not expressible in plain SSP 1.0 (the tool would silently run something else), hence not
-run and said so in the row: per-component step multiples (multi-rate; ecos's SSP loader
-gives no step-size hint and fmpy has none), and for fmpy String parameters other than the
-FMU's start value (its ``set_value`` raises ``Unsupported type: String``) and unconnected
-inputs with a non-zero value (it overwrites them with 0.0 every step). Parameters that
-follow the step are fine: the SSD binding holds the value for our step, and every tool
-runs at that step.
+Not expressible in plain SSP 1.0: per-component step multiples (multi-rate; ecos's SSP
+loader gives no step-size hint and fmpy has none), so a multi-rate scenario is
+cross-checked as its single-rate variant (:func:`single_rate`, said in the row's notes and
+marked in the table); and for fmpy String parameters other than the FMU's start value (its
+``set_value`` raises ``Unsupported type: String``) and unconnected inputs with a non-zero
+value (it overwrites them with 0.0 every step), hence not run and said so in the row.
+Parameters that follow the step are fine: the SSD binding holds the value for our step,
+and every tool runs at that step.
 
 ecos groups SSD parameter bindings by the *name* of their ``ssv:ParameterSet`` and applies
 one named set at initialisation: our SSD gives every component's set the one name
@@ -319,11 +320,11 @@ class AccumulatedTimeMaster(Master):
     """Our master with a tool's time keeping: FMUs step from ``t += h`` (accumulated from
     0) instead of the exact ``n h``."""
 
-    def _loop(self, instances, ins, outs, y, recorder, progress) -> None:
+    def _loop(self, instances, ins, outs, y, recorder, progress, interrupt) -> None:
         times = accumulated_times(self.system.step, self.n_steps)
         wrapped = {n: _AccumulatedTime(i, times) for n, i in instances.items()}
         super()._loop(wrapped, ins, outs, y, self._recorder(recorder, wrapped, ins, outs),
-                      progress)
+                      progress, interrupt)
 
     def _recorder(self, recorder, instances, ins, outs):
         return recorder
@@ -338,9 +339,9 @@ class FmpyConventionsMaster(AccumulatedTimeMaster):
         for n in self.order:
             y[self._slices[n]] = instances[n].get_reals(outs[n])
 
-    def _loop(self, instances, ins, outs, y, recorder, progress) -> None:
+    def _loop(self, instances, ins, outs, y, recorder, progress, interrupt) -> None:
         y[:] = 0.0
-        super()._loop(instances, ins, outs, y, recorder, progress)
+        super()._loop(instances, ins, outs, y, recorder, progress, interrupt)
 
 
 class _RefreshingRecorder:
@@ -383,17 +384,28 @@ def run_ours(system: System, algorithm: str, master_class=Master) -> Series:
 
 
 # ---------------------------------------------------------------- limitations
+def single_rate(system: System) -> str:
+    """Put every component of ``system`` at the base step; the note saying what changed
+    ('' for a single-rate system).
+
+    SSP 1.0 has no element for a component's step multiple (it is only in our
+    annotation) and the other tools step every FMU at the base step, so a multi-rate
+    scenario is cross-checked as its single-rate variant (run the same way by every tool
+    and by us); parameters bound to a component's step follow it.
+    """
+    multi = {n: c.step_multiple for n, c in system.components.items() if c.step_multiple != 1}
+    for name in multi:
+        system.components[name].step_multiple = 1
+    if not multi:
+        return ""
+    listing = ", ".join(f"{n} (every {m} steps in the scenario)" for n, m in multi.items())
+    return (f"single-rate variant: {listing} stepped at the base step {system.step:g} s, "
+            f"as SSP 1.0 can express")
+
+
 def limitations(system: System, tool: str) -> List[str]:
     """Why ``tool`` cannot run ``system`` from the SSP as we do (empty: it can)."""
     reasons = []
-    multi = {n: c.step_multiple for n, c in system.components.items() if c.step_multiple != 1}
-    if multi:
-        listing = ", ".join(f"{n} every {m} steps" for n, m in multi.items())
-        bound = [t for t in system.step_targets if split_port(t)[0] in multi]
-        reasons.append(
-            f"multi-rate ({listing}): SSP 1.0 has no element for a component's step multiple "
-            f"(it is only in our annotation), and {tool} steps every FMU at the base step"
-            + (f" (with {', '.join(bound)} still bound to the slower step)" if bound else ""))
     if tool == "fmpy":
         values = system.component_parameters()
         connected = {c.destination for c in system.connections}
@@ -879,12 +891,15 @@ def crosscheck_scenario(name: str, stop: Optional[float] = None,
     from .ssp import write_ssp
 
     system = get(name).system()
+    variant = single_rate(system)
     if stop is not None:
         shorten(system, float(stop))
     system.resolve()
     jacobi, seidel, shortened = _our_runs(system)
     rows = []
     base_note = f"step {system.step:g} s, stop {system.stop:g} s"
+    if variant:
+        base_note += "; " + variant
     if shortened:
         base_note += "; " + shortened
     gs_rel, gs_var, gs_rows, _ = max_relative_difference(jacobi, seidel)
@@ -1043,9 +1058,7 @@ def _short_reason(row: dict) -> str:
         short = []
         for reason in reasons:
             head = reason.split(": ")[0]
-            if head.startswith("multi-rate"):
-                short.append(head + ", not expressible in SSP 1.0")
-            elif head.startswith("String parameter"):
+            if head.startswith("String parameter"):
                 short.append(head + " (fmpy cannot set strings)")
             elif head.startswith("unconnected input"):
                 short.append(head + " (fmpy zeroes it)")
@@ -1061,13 +1074,17 @@ def _short_reason(row: dict) -> str:
 
 def markdown_table(rows: Sequence[dict]) -> str:
     """The README table: scenario | tool | algorithm | max rel. difference vs our Jacobi
-    (worst variable) | with the tool's conventions | vs our Gauss-Seidel."""
+    (worst variable) | with the tool's conventions | vs our Gauss-Seidel; a scenario
+    cross-checked as its single-rate variant is marked so."""
     lines = ["| scenario | tool | algorithm | max rel. difference vs our Jacobi (worst) | "
              "with the tool's conventions | vs our Gauss-Seidel |",
              "|---|---|---|---|---|---|"]
+    variants = {r["scenario"] for r in rows if "single-rate variant" in r["notes"]}
     for r in rows:
         tool = "mcosim" if r["tool"] == "mcosim" else r["tool"]
-        head = f"| `{r['scenario']}` | {tool} | {SHORT_ALGORITHMS.get(r['tool'], '')} |"
+        variant = " (single-rate)" if r["scenario"] in variants else ""
+        head = (f"| `{r['scenario']}`{variant} | {tool} | "
+                f"{SHORT_ALGORITHMS.get(r['tool'], '')} |")
         if r["max_relative_difference"] == "":
             lines.append(f"{head} {_short_reason(r)} | | |")
         elif r["tool"] == "mcosim":

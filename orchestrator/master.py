@@ -24,7 +24,8 @@ so every input starts from its source's initial value at ``t = 0``.
 
 Failures: any error of any FMU stops the run; every instance is terminated and freed, the
 rows recorded so far are kept in the :class:`~orchestrator.recorder.Results` attached to
-the :class:`~orchestrator.errors.SimulationError` (``error.results``).
+the :class:`~orchestrator.errors.SimulationError` (``error.results``). Ctrl-C is taken
+between steps (:mod:`~orchestrator.interrupts`) and stops the run the same way.
 """
 from __future__ import annotations
 
@@ -35,6 +36,7 @@ import numpy as np
 
 from .binding import FmuInstance, open_instance
 from .errors import ConfigurationError, SimulationError
+from .interrupts import deferred_interrupt
 from .ordering import state_output_components, step_order
 from .recorder import Recorder, Results
 from .system import System, split_port
@@ -142,7 +144,8 @@ class Master:
                 from .energy_audit import EnergyAudit
                 self.audit = EnergyAudit(self, pc=self.coupling_pc)
             started = wallclock.perf_counter()
-            self._loop(instances, ins, outs, y, recorder, progress)
+            with deferred_interrupt() as interrupt:
+                self._loop(instances, ins, outs, y, recorder, progress, interrupt)
         except (SimulationError, KeyboardInterrupt) as error:
             results = self._finish(recorder, started, instances)
             if isinstance(error, KeyboardInterrupt):
@@ -211,7 +214,7 @@ class Master:
             y[where] = instance.get_reals(out)
         held.clear()
 
-    def _loop(self, instances, ins, outs, y, recorder, progress) -> None:
+    def _loop(self, instances, ins, outs, y, recorder, progress, interrupt) -> None:
         h = self.system.step
         jacobi = self.system.algorithm == "jacobi"
         order = []
@@ -266,5 +269,8 @@ class Master:
             if audit is not None:
                 audit.end_step(k)
             recorder.record(y)
-            if progress is not None and (k + 1) % report_every == 0:
-                progress(k + 1)
+            if (k + 1) % report_every == 0:
+                if interrupt.raised:  # Ctrl-C, taken between steps
+                    raise KeyboardInterrupt
+                if progress is not None:
+                    progress(k + 1)

@@ -260,10 +260,18 @@ def test_crosscheck_writes_the_table(package_fmus, tmp_path):
             assert row["with_tool_conventions"] <= TOL
     container = by["surface-probe", "fmucontainer"]
     assert container["status"] == "ok" and container["max_relative_difference"] == 0.0
-    for tool in xc.TOOLS:  # the controller steps every 10 base steps: not plain SSP 1.0
-        assert by["force-case1a", tool]["status"] == "not run"
-        assert "multi-rate" in by["force-case1a", tool]["notes"]
-    assert "surface-probe" in xc.markdown_table(rows)
+    # The controller steps every 10 base steps, which SSP 1.0 cannot say: the scenario is
+    # cross-checked as its single-rate variant, and agrees where the tools can run it.
+    assert "single-rate variant: controller" in by["force-case1a", "mcosim"]["notes"]
+    for tool in ("ecospy", "ecos-cli", "fmucontainer"):
+        row = by["force-case1a", tool]
+        assert row["status"] in (("ok", "not run") if tool != "fmucontainer" else ("ok",))
+        if row["status"] == "ok":
+            assert row["with_tool_conventions"] <= TOL
+    assert by["force-case1a", "fmpy"]["status"] == "not run"  # f_d = 50 N unconnected
+    assert "unconnected input controller.f_d" in by["force-case1a", "fmpy"]["notes"]
+    table = xc.markdown_table(rows)
+    assert "`surface-probe` | mcosim" in table and "`force-case1a` (single-rate) | fmpy" in table
 
 
 def test_the_time_keeping_alone_moves_one_sample_of_surface_probe(runs):

@@ -49,6 +49,8 @@ def test_fmu_that_fails_to_instantiate(package_fmus, probe_fmu, tmp_path, leftov
     with pytest.raises(SimulationError) as raised:
         Master(system.resolve()).run()
     assert raised.value.component == "faulty" and raised.value.call == "fmi2Instantiate"
+    assert raised.value.time == 0.0
+    assert str(raised.value).startswith("component 'faulty' failed in fmi2Instantiate at t = 0 s")
 
 
 def test_python_exception_inside_an_fmu_is_fatal_and_never_called_again(
@@ -71,6 +73,9 @@ def test_failure_at_initialisation(package_fmus, leftovers):
     with pytest.raises(SimulationError) as raised:
         Master(system.resolve()).run()
     assert raised.value.component == "surface" and raised.value.time == 0.0
+    # the FMU reports the bad parameter at the first call after initialisation that can
+    # return an error status (pythonfmu's fmi2ExitInitializationMode cannot)
+    assert str(raised.value).startswith("component 'surface' failed in fmi2GetReal at t = 0 s")
     assert "parameter k = -5.0 is out of range: allowed [0, inf] N/m" in str(raised.value)
 
 
@@ -145,3 +150,46 @@ def test_damaged_and_foreign_files_are_refused(package_fmus, tmp_path):
                         (tmp_path / "Missing.fmu", "does not exist")):
         with pytest.raises(ConfigurationError, match=words):
             System("bad", 0.1, 0.1).add("x", str(path)).resolve()
+
+
+def test_ctrl_c_on_the_command_line_keeps_the_results_and_says_so(package_fmus, tmp_path):
+    """A real SIGINT to ``mcosim run`` in the middle of a long run: exit status 1, the
+    message names the master, the call and the time, results.csv holds the rows up to
+    there, summary.json says failed, and no temporary folder is left behind."""
+    import signal
+    import time
+
+    before = set(Path(tempfile.gettempdir()).glob("mcosim-*"))
+    out = tmp_path / "run"
+    mcosim = Path(sys.executable).parent / "mcosim"
+    process = subprocess.Popen([str(mcosim), "run", "surface-probe", "--stop", "1000",
+                                "--out", str(out)], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    seen = ""
+    while "step/s]" not in seen and process.poll() is None:
+        seen += process.stderr.read(1)  # the progress bar: the run is stepping
+    time.sleep(0.5)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    err = seen + err
+    assert process.returncode == 1, err
+    assert "component 'master' failed in run at t = " in err and "interrupted by the user" in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "failed" and 0.0 < summary["failed_at_s"] < 1000.0
+    rows = (out / "results.csv").read_text().splitlines()
+    assert len(rows) > 2  # header and the rows up to the interruption
+    assert set(Path(tempfile.gettempdir()).glob("mcosim-*")) - before == set()
+
+
+def test_the_first_ctrl_c_is_deferred_to_the_next_step_boundary_the_second_is_not():
+    import signal
+
+    from orchestrator.interrupts import deferred_interrupt
+
+    before = signal.getsignal(signal.SIGINT)
+    with deferred_interrupt() as flag:
+        signal.raise_signal(signal.SIGINT)  # no KeyboardInterrupt here: only the flag
+        assert flag.raised
+        with pytest.raises(KeyboardInterrupt):
+            signal.raise_signal(signal.SIGINT)
+    assert signal.getsignal(signal.SIGINT) is before
