@@ -1,8 +1,8 @@
 """The orchestrator runs the FMI 3.0 builds (fmpy ``FMU3Slave``) like the FMI 2.0 ones.
 
 Every registered scenario gives bit-identical results with FMI 3.0 and FMI 2.0 FMUs (the
-same components behind both; a short run of 50 base steps keeps the test fast), and a
-failing FMI 3.0 component stops the run with the component, the call and the time.
+same components behind both; a short run of 50 base steps keeps the test fast; three
+scenarios also run whole), and a failing FMI 3.0 component stops the run with the component, the call and the time.
 """
 from __future__ import annotations
 
@@ -31,6 +31,19 @@ def test_every_scenario_gives_the_same_results_with_fmi3(package_fmus, name):
     two, three = Master(fmi2).run(), Master(fmi3).run()
     assert three.names == two.names
     assert np.array_equal(three.data, two.data)
+
+
+@pytest.mark.parametrize("name", ["surface-probe", "flexlink-pc", "ider-2rpr"])
+def test_full_length_runs_are_identical_with_fmi3(package_fmus, name):
+    """Whole runs where it is most delicate: the contact (surface-probe), the PCs acting
+    (flexlink-pc, 20 s) and the drive singularity with the modified equation (ider-2rpr)."""
+    runs = []
+    for version in (2, 3):
+        system = get(name).system()
+        system.fmi_version = version
+        runs.append(Master(system.resolve()).run())
+    assert runs[1].names == runs[0].names and len(runs[0].time) > 1000
+    assert np.array_equal(runs[1].data, runs[0].data)
 
 
 def test_failing_fmi3_component_names_the_call_and_time(package_fmus):
