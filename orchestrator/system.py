@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 from .errors import ConfigurationError, unknown_name
 from .fmu_interface import FmuInterface
@@ -181,24 +181,68 @@ class System:
         self.parameters[name] = SystemParameter(name, value, list(targets), unit, description)
         return self
 
-    def replace(self, name: str, fmu: str, fmu_dir: Optional[Path] = None) -> "System":
+    def replace(self, name: str, fmu: str, fmu_dir: Optional[Path] = None,
+                parameters: Optional[Mapping[str, object]] = None,
+                inputs: Optional[Mapping[str, str]] = None) -> "System":
         """Swap the FMU of component ``name`` for ``fmu`` (a path or one of our types).
 
         The new FMU must have every port the system uses on the component (connected
         inputs and outputs with the same causality, type and unit, and the parameters set
         on it); otherwise the swap is refused with the list of every mismatch.
+
+        Parameters
+        ----------
+        parameters : mapping, optional
+            The new component's parameter values, instead of the old component's (which
+            need not exist on the new FMU, e.g. gains in other units).
+        inputs : mapping, optional
+            ``{new input: source output}``: the new FMU's inputs and what feeds them,
+            replacing the old connections into the component (a controller that measures
+            something else, e.g. the hub angle instead of the tip position).
         """
         if name not in self.components:
             raise unknown_name("component", name, self.components)
         old = self.interfaces.get(name) or FmuInterface.read(
             resolve_fmu(self.components[name].fmu, fmu_dir, self.fmi_version))
         new = FmuInterface.read(resolve_fmu(str(fmu), fmu_dir, self.fmi_version))
-        used = [(split_port(c.source)[1], "output") for c in self.connections
+        connections = self.connections
+        if inputs is not None:
+            for destination, source in inputs.items():
+                split_port(source)
+            connections = [c for c in connections if split_port(c.destination)[0] != name]
+            connections += [Connection(source, f"{name}.{destination}")
+                            for destination, source in inputs.items()]
+        values = dict(self.components[name].parameters if parameters is None else parameters)
+        carried = ["output"] + (["input"] if inputs is None else []) + \
+            (["parameter"] if parameters is None else [])
+        mismatches = self._swap_mismatches(name, old, new, connections, values, carried)
+        if mismatches:
+            raise ConfigurationError(
+                f"cannot replace component {name!r} ({old.model_identifier}) by "
+                f"{new.model_identifier}:\n  - " + "\n  - ".join(mismatches))
+        self.components[name].fmu = str(fmu)
+        self.components[name].parameters = values
+        self.connections = connections
+        if self.interfaces:
+            self.interfaces[name] = new
+        return self
+
+    def _swap_mismatches(self, name: str, old: FmuInterface, new: FmuInterface,
+                         connections: Sequence[Connection], values: Mapping,
+                         carried: Sequence[str]) -> List[str]:
+        """What ``new`` lacks or declares otherwise among the ports of component ``name``
+        that ``connections``, its parameter ``values`` and the system parameters use.
+
+        Type and unit are compared with the old FMU's port for the causalities in
+        ``carried`` (what the swap keeps as it was); new connections and new parameter
+        values are the caller's, and :meth:`resolve` checks the units of every
+        connection."""
+        used = [(split_port(c.source)[1], "output") for c in connections
                 if split_port(c.source)[0] == name]
-        used += [(split_port(c.destination)[1], "input") for c in self.connections
+        used += [(split_port(c.destination)[1], "input") for c in connections
                  if split_port(c.destination)[0] == name]
         targets = [t for p in self.parameters.values() for t in p.targets] + self.step_targets
-        used += [(p, "parameter") for p in self.components[name].parameters]
+        used += [(p, "parameter") for p in values]
         used += [(split_port(t)[1], "parameter") for t in targets if split_port(t)[0] == name]
         mismatches = []
         for variable, causality in dict.fromkeys(used):
@@ -210,19 +254,14 @@ class System:
             elif after.causality != causality and not settable:
                 mismatches.append(f"{variable}: is {after.causality}, the system uses a "
                                   f"{causality}")
-            elif before is not None and after.type != before.type:
+            elif before is None or causality not in carried:
+                continue
+            elif after.type != before.type:
                 mismatches.append(f"{variable}: type {after.type}, was {before.type}")
-            elif before is not None and (after.unit or "") != (before.unit or ""):
+            elif (after.unit or "") != (before.unit or ""):
                 mismatches.append(f"{variable}: unit {after.unit or '(none)'}, was "
                                   f"{before.unit or '(none)'}")
-        if mismatches:
-            raise ConfigurationError(
-                f"cannot replace component {name!r} ({old.model_identifier}) by "
-                f"{new.model_identifier}:\n  - " + "\n  - ".join(mismatches))
-        self.components[name].fmu = str(fmu)
-        if self.interfaces:
-            self.interfaces[name] = new
-        return self
+        return mismatches
 
     def bond(self, name: str, effort: Tuple[str, str], flow: Tuple[str, str],
              size: Optional[int] = None, into: str = "effort",

@@ -5,9 +5,10 @@ Hannaford, fig. 9).
 and with the time-domain passivity controllers. Two swaps of one component show what the
 two-port does: ``flexlink-direct`` removes it (the tip PD drives the plant and the
 source's virtual feedback directly; with the PCs off the two-port is transparent, so
-this runs exactly as ``flexlink-nopc``), and ``flexlink-hubpd`` replaces the tip PD by
-the collocated ``HubPDController`` on the hub angle (passive: its observer stays
-non-negative and the PCs have nothing to dissipate).
+this runs exactly as ``flexlink-nopc``), and ``flexlink-hubpd`` is ``flexlink-pc`` with
+the tip PD replaced (:meth:`~orchestrator.system.System.replace`, rewired to the hub
+angle) by the collocated ``HubPDController`` (passive: its observer stays non-negative
+and the PCs have nothing to dissipate).
 
 ``SineTrajectory`` (``x_d = A sin(omega t)``) and the ``FlexibleLinkPlant`` feed the
 ``TipPDController``; its torque enters the ``PassivityTwoPort`` at both ports: the right
@@ -50,9 +51,11 @@ TIP_GAINS = (DesignParameter("Kp", 30.0, "N", "tip PD proportional gain (N m per
 # The hub gains default to the tip gains times L: the same stiffness for a rigid link.
 HUB_GAINS = (DesignParameter("Kp_hub", 30.0 * 1.1938, "N.m/rad", "hub PD proportional gain"),
              DesignParameter("Kd_hub", 8.0 * 1.1938, "N.m.s/rad", "hub PD derivative gain"))
-# Controller inputs from the plant: tip feedback (noncollocated) or hub feedback.
-FEEDBACK = {"tip": (("plant.y", "pd.y"), ("plant.v_e", "pd.v_e")),
-            "hub": (("plant.theta", "pd.theta"), ("plant.theta_dot", "pd.theta_dot"))}
+# The PD's inputs and their sources: the reference, and the tip (noncollocated) or the
+# hub (collocated) feedback from the plant.
+REFERENCE = {"x_d": "source.x_d", "v_d": "source.v_d"}
+FEEDBACK = {"tip": {"y": "plant.y", "v_e": "plant.v_e"},
+            "hub": {"theta": "plant.theta", "theta_dot": "plant.theta_dot"}}
 
 
 def build(name: str, pc: str, controller: str, **values) -> System:
@@ -66,16 +69,18 @@ def build(name: str, pc: str, controller: str, **values) -> System:
                {**{n: values[n] for n, *_ in LINK}, "max_tip": values["max_tip"]})
     system.add("source", "SineTrajectory", {"amplitude": values["amplitude"],
                                             "omega": values["omega"]})
+    tip_gains = {p.name: values.get(p.name, p.default) for p in TIP_GAINS}
+    system.add("pd", "TipPDController", tip_gains)
+    for port, source in {**REFERENCE, **FEEDBACK["tip"]}.items():
+        system.connect(source, f"pd.{port}")
     if controller == "tip":
-        pd = TipPD(values["Kp"], values["Kd"])
-        system.add("pd", "TipPDController", {"Kp": values["Kp"], "Kd": values["Kd"]})
-    else:
+        pd = TipPD(tip_gains["Kp"], tip_gains["Kd"])
+    else:  # the swap: same loop, the PD measures the hub (System.replace rewires it)
         pd = HubPD(values["Kp_hub"], values["Kd_hub"], values["L"])
-        system.add("pd", "HubPDController", {"Kp": values["Kp_hub"], "Kd": values["Kd_hub"],
-                                             "L": values["L"]})
+        system.replace("pd", "HubPDController",
+                       parameters={"Kp": pd.Kp, "Kd": pd.Kd, "L": pd.L},
+                       inputs={**REFERENCE, **FEEDBACK["hub"]})
     E0 = pd.initial_energy(x_d0, 0.0)  # the link starts at rest at 0
-    for a, b in (("source.x_d", "pd.x_d"), ("source.v_d", "pd.v_d")) + FEEDBACK[controller]:
-        system.connect(a, b)
     if pc == "none":
         system.connect("pd.tau", "plant.tau")
         system.connect("pd.tau", "source.f_fb")

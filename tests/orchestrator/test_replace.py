@@ -44,6 +44,43 @@ def test_the_hub_pd_cannot_drop_in_for_the_tip_pd(package_fmus):
         assert line in message
 
 
+HUB_PD = dict(parameters={"Kp": 30.0 * 1.1938, "Kd": 8.0 * 1.1938, "L": 1.1938},
+              inputs={"x_d": "source.x_d", "v_d": "source.v_d", "theta": "plant.theta",
+                      "theta_dot": "plant.theta_dot"})
+
+
+def test_the_hub_pd_swaps_in_with_its_own_gains_and_the_hub_feedback(package_fmus):
+    """A user's swap of flexlink-pc's tip PD for the hub PD, rewired to the hub angle, is
+    the flexlink-hubpd scenario, bit for bit; the tip PD's connections are gone."""
+    system = get("flexlink-pc").system()
+    system.stop = 2.0
+    system.replace("pd", "HubPDController", **HUB_PD)
+    into_pd = {c.destination: c.source for c in system.connections
+               if c.destination.startswith("pd.")}
+    assert into_pd == {f"pd.{port}": source for port, source in HUB_PD["inputs"].items()}
+    reference = get("flexlink-hubpd").system()
+    reference.stop = 2.0
+    assert np.array_equal(Master(system.resolve()).run().data,
+                          Master(reference.resolve()).run().data)
+
+
+def test_a_rewired_swap_is_still_checked(package_fmus):
+    system = get("flexlink-pc").system()
+    with pytest.raises(ConfigurationError, match=r"gain: missing \(parameter used by the "
+                                                 r"system\)"):
+        system.replace("pd", "HubPDController", parameters={"gain": 1.0},
+                       inputs=HUB_PD["inputs"])
+    with pytest.raises(ConfigurationError, match=r"y: missing \(input used by the system\)"):
+        system.replace("pd", "HubPDController", parameters=HUB_PD["parameters"],
+                       inputs={**HUB_PD["inputs"], "y": "plant.y"})
+    assert system.components["pd"].fmu == "TipPDController"  # refused: unchanged
+    # the tip position (m) into the hub angle (rad): refused when the system resolves
+    system.replace("pd", "HubPDController", parameters=HUB_PD["parameters"],
+                   inputs={**HUB_PD["inputs"], "theta": "plant.y"})
+    with pytest.raises(ConfigurationError, match="unit"):
+        system.resolve()
+
+
 def test_a_component_can_be_swapped_for_its_fmi3_build(package_fmus):
     """One system mixing FMI 2.0 and FMI 3.0 FMUs gives the same results."""
     from orchestrator.fmu_build import ensure_fmus
