@@ -664,6 +664,10 @@ ECOS_FAILURE = re.compile(
     re.IGNORECASE)
 
 
+#: Signals with which ecos can die in its teardown, after complete results (run_ecos_cli).
+TEARDOWN_SIGNALS = {6: "SIGABRT", 11: "SIGSEGV"}
+
+
 def run_ecos_cli(ssp_path, system: System, folder, parameter_set: str = PARAMETER_SET,
                  timeout: float = 1800.0) -> Series:
     """``ecos simulate`` on ``ssp_path`` in ``folder``; parses the ``<stem>.csv`` it writes.
@@ -672,9 +676,10 @@ def run_ecos_cli(ssp_path, system: System, folder, parameter_set: str = PARAMETE
     accumulated time (``t += h``) ends beyond the stop time, which rounding makes the usual
     case for the last step (0.05 s at 0.1 ms: 499 steps). The log (level debug) must say
     that the parameter set was applied to every component with bindings and must report no
-    error. A segmentation fault *after* the simulation terminated and the CSV was written
-    (pythonfmu finalizes the Python interpreter it started when the FMU libraries are
-    unloaded; with some FMU sets that crashes) is accepted with a note; any other non-zero
+    error. A segmentation fault or an abort *after* the simulation terminated and the CSV
+    was written (pythonfmu finalizes the Python interpreter it started when the FMU
+    libraries are unloaded; with some FMU sets that crashes, as SIGSEGV or as glibc's
+    "corrupted double-linked list" SIGABRT) is accepted with a note; any other non-zero
     exit is a failure. ecos 0.7.2 does not stop, nor say anything, when an FMU's
     ``fmi2DoStep`` returns ``fmi2Discard`` (neither does its Python API): the cross-check
     runs every tool only up to where our run succeeds, so that a failing FMU shows as a
@@ -703,10 +708,11 @@ def run_ecos_cli(ssp_path, system: System, folder, parameter_set: str = PARAMETE
     finished = any("Terminated." in line for line in lines) and csv_path.is_file()
     if proc.returncode != 0:
         signal = -proc.returncode if proc.returncode < 0 else proc.returncode - 128
-        if signal == 11 and finished and not bad:
-            notes.append("ecos crashed with SIGSEGV after the simulation had terminated and "
-                         "written its CSV (in Py_FinalizeEx, called by pythonfmu when the FMU "
-                         "libraries are unloaded); the results are complete")
+        if signal in TEARDOWN_SIGNALS and finished and not bad:
+            notes.append(f"ecos crashed with {TEARDOWN_SIGNALS[signal]} after the simulation "
+                         "had terminated and written its CSV (in Py_FinalizeEx, called by "
+                         "pythonfmu when the FMU libraries are unloaded); the results are "
+                         "complete")
         else:
             hint = (" (a segmentation fault: the FMUs need LD_PRELOAD=<libpython> and a "
                     "PYTHONPATH reaching numpy; see mcosim external-env)" if signal == 11 else "")

@@ -239,6 +239,36 @@ def test_an_ecos_log_with_a_failed_instantiation_fails_despite_exit_0(runs, tmp_
         xc.run_ecos_cli(r.ssp, r.system, tmp_path)
 
 
+@pytest.mark.parametrize("signal, accepted", [("ABRT", True), ("SEGV", True), ("TERM", False)])
+def test_ecos_dying_in_its_teardown_after_complete_results_is_accepted(
+        runs, tmp_path, monkeypatch, signal, accepted):
+    """ecos can crash when pythonfmu finalizes Python at unload (SIGSEGV, or glibc's
+    "corrupted double-linked list" SIGABRT), after it wrote complete results: accepted with
+    a note. Any other signal is a failure."""
+    r = runs("surface-probe")
+    n = xc.step_count(r.system.stop, r.system.step)
+    rows = "".join(f"{k}, {k * r.system.step!r}, 0.000000\n" for k in range(n + 1))
+    (tmp_path / "rows.csv").write_text("iterations, time, surface::f[1][REAL]\n" + rows)
+    bound = sum(1 for values in r.system.component_parameters().values() if values)
+    fake = tmp_path / "ecos"
+    fake.write_text("#!/bin/sh\n"
+                    f"echo \"[info] Parameterset 'mcosim' applied to {bound} instances\"\n"
+                    f"cp {tmp_path / 'rows.csv'} \"$(basename \"$3\" .ssp).csv\"\n"
+                    "echo '[ecos] [debug] Terminated.'\n"
+                    f"kill -{signal} $$\n")
+    fake.chmod(0o755)
+    monkeypatch.setattr(xc, "ecos_executable", lambda: fake)
+    folder = tmp_path / "run"
+    folder.mkdir()
+    if accepted:
+        series = xc.run_ecos_cli(r.ssp, r.system, folder)
+        assert len(series.steps) == n + 1
+        assert "after the simulation had terminated" in series.info["notes"][0]
+    else:
+        with pytest.raises(xc.ToolFailed, match="ecos exited with -15"):
+            xc.run_ecos_cli(r.ssp, r.system, folder)
+
+
 # ---------------------------------------------------------------- the table
 def test_crosscheck_writes_the_table(package_fmus, tmp_path):
     rows = xc.crosscheck(["surface-probe", "force-case1a"], tmp_path,
