@@ -1072,9 +1072,10 @@ def _short_reason(row: dict) -> str:
                 short.append(reason)
         return "not run: " + "; ".join(short)
     if row["status"] == "failed, explained":
+        logged = re.search(r"FMU log: \[\w+\] [^:]+: fmi\d\w+ at t = [^:]+: (.*)$", text)
+        reason = logged.group(1) if logged else text.split("FMU log: ")[-1]
         return ("fails (fmi2DoStep discard); so does our Jacobi with its conventions: "
-                + text.split("FMU log: ")[-1].split(" is outside")[0].split(": ")[-1]
-                + (" is outside the workspace" if " is outside" in text else ""))
+                + reason.split(" (inputs and parameters set")[0])  # the FMU's context: in the CSV
     return text
 
 
