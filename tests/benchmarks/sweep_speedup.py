@@ -1,10 +1,11 @@
 """Speed-up of a Dask sweep with 2 workers over 1 on this machine.
 
-The same sweep, four runs of ``flexlink-pc`` (``Kp`` x ``Kd``, 2 x 2) shortened to
+The same sweep, eight runs of ``flexlink-pc`` (``Kp`` x ``Kd``, 2 x 4) shortened to
 :data:`STOP` seconds, runs on local clusters of two and one workers, twice each
 (:data:`ORDER`, so that neither gets the cold first run), and the shorter time of each
 counts. Each time is the whole :func:`orchestrator.sweep.sweep` call, cluster start-up
-included, so the speed-up should stay below the number of workers. Run as a script to print the result::
+included, so the speed-up should stay below the number of workers. Run as a script to
+print the result::
 
     python tests/benchmarks/sweep_speedup.py
 """
@@ -16,7 +17,7 @@ from orchestrator.sweep import grid_runs, sweep
 
 STOP = 20.0  # s of simulated time per run (about 3 s of wall time each here): long
 # enough that the cluster's start-up (a few seconds) does not dominate the ratio
-GRID = {"Kp": [25.0, 30.0], "Kd": [6.0, 8.0]}
+GRID = {"Kp": [25.0, 30.0], "Kd": [6.0, 7.0, 8.0, 9.0]}
 ORDER = (2, 1, 1, 2)  # worker counts in the order run
 
 
