@@ -25,6 +25,7 @@ import pytest
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.fmi3 import FMU3Slave
 
 from orchestrator.fmu_build import ensure_fmus
 
@@ -65,7 +66,7 @@ class Instance:
             variable = self.variables[name]
             if variable.type == "String":
                 self.slave.setString([variable.valueReference], [str(value)])
-            elif variable.type == "Integer":
+            elif variable.type in ("Integer", "Int32"):
                 self.slave.setInteger([variable.valueReference], [int(value)])
             else:
                 self.slave.setReal([variable.valueReference], [float(value)])
@@ -115,34 +116,24 @@ class Instance:
 
 
 @contextlib.contextmanager
-def fmu_instance(path: Path, instance_name: str = "instance",
-                 unzip_directory: Optional[Path] = None) -> Iterator[Instance]:
-    """Instantiate the FMU at ``path`` with a capturing logger; clean up on exit.
-
-    With ``unzip_directory`` the instance uses an already extracted FMU (which the
-    caller owns); otherwise the FMU is extracted to a fresh folder that is removed.
-    """
+def _instance(path: Path, instance_name: str, unzip_directory: Optional[Path],
+              instantiate) -> Iterator[Instance]:
+    """Extract (unless ``unzip_directory``), ``instantiate(model_description, directory,
+    instance_name, log)`` -> ``(slave, calls, keep)``, yield the :class:`Instance` of
+    ``calls``; terminate, free and clean up on exit. ``keep``: the ctypes callbacks,
+    which must outlive the instance."""
     model_description = fmpy.read_model_description(str(path))
     owns_directory = unzip_directory is None
     directory = fmpy.extract(str(path)) if owns_directory else unzip_directory
     messages: List[LogMessage] = []
 
-    def logger(environment, name, status, category, message):
+    def log(status, category, message):
         messages.append(LogMessage(int(status), (category or b"").decode(),
                                    (message or b"").decode()))
-
-    # The callbacks (and the ctypes function objects in them) must outlive the instance.
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_LIBC.calloc)
-    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(_LIBC.free)
-    slave = FMU2Slave(guid=model_description.guid, unzipDirectory=str(directory),
-                      modelIdentifier=model_description.coSimulation.modelIdentifier,
-                      instanceName=instance_name)
     try:
-        slave.instantiate(callbacks=callbacks, loggingOn=True)
-        instance = Instance(slave, model_description, messages)
-        instance.callbacks = callbacks
+        slave, calls, keep = instantiate(model_description, directory, instance_name, log)
+        instance = Instance(calls, model_description, messages)
+        instance.callbacks = keep
         try:
             yield instance
         finally:
@@ -156,10 +147,92 @@ def fmu_instance(path: Path, instance_name: str = "instance",
             shutil.rmtree(directory, ignore_errors=True)
 
 
+def _slave_arguments(model_description, directory, instance_name) -> dict:
+    return dict(guid=model_description.guid, unzipDirectory=str(directory),
+                modelIdentifier=model_description.coSimulation.modelIdentifier,
+                instanceName=instance_name)
+
+
+def _instantiate_fmi2(model_description, directory, instance_name, log):
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(
+        lambda environment, name, status, category, message: log(status, category, message))
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_LIBC.calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(_LIBC.free)
+    slave = FMU2Slave(**_slave_arguments(model_description, directory, instance_name))
+    slave.instantiate(callbacks=callbacks, loggingOn=True)
+    return slave, slave, callbacks
+
+
+class Fmi3Calls:
+    """An fmpy ``FMU3Slave`` behind the FMI 2.0 calls :class:`Instance` and the fuzzing
+    make (``setupExperiment`` keeps the start time for ``fmi3EnterInitializationMode``;
+    reals are Float64, integers Int32)."""
+
+    def __init__(self, slave: FMU3Slave):
+        self.fmu3 = slave
+        self._start = 0.0
+
+    def setupExperiment(self, tolerance=None, startTime=0.0):
+        self._start = startTime
+
+    def enterInitializationMode(self):
+        self.fmu3.enterInitializationMode(startTime=self._start)
+
+    def exitInitializationMode(self):
+        self.fmu3.exitInitializationMode()
+
+    def doStep(self, currentCommunicationPoint, communicationStepSize,
+               noSetFMUStatePriorToCurrentPoint=True):
+        self.fmu3.doStep(currentCommunicationPoint, communicationStepSize,
+                         noSetFMUStatePriorToCurrentPoint)
+
+    def setReal(self, references, values):
+        self.fmu3.setFloat64(references, values)
+
+    def setInteger(self, references, values):
+        self.fmu3.setInt32(references, values)
+
+    def setString(self, references, values):
+        self.fmu3.setString(references, values)
+
+    def getReal(self, references):
+        return self.fmu3.getFloat64(references)
+
+
+def _instantiate_fmi3(model_description, directory, instance_name, log):
+    slave = FMU3Slave(**_slave_arguments(model_description, directory, instance_name))
+    slave.instantiate(loggingOn=True, logMessage=(
+        lambda environment, status, category, message: log(status, category, message)))
+    return slave, Fmi3Calls(slave), None
+
+
+def fmu_instance(path: Path, instance_name: str = "instance",
+                 unzip_directory: Optional[Path] = None):
+    """Instantiate the FMI 2.0 FMU at ``path`` with a capturing logger; clean up on exit.
+
+    With ``unzip_directory`` the instance uses an already extracted FMU (which the
+    caller owns); otherwise the FMU is extracted to a fresh folder that is removed.
+    """
+    return _instance(path, instance_name, unzip_directory, _instantiate_fmi2)
+
+
+def fmu3_instance(path: Path, instance_name: str = "instance",
+                  unzip_directory: Optional[Path] = None):
+    """:func:`fmu_instance` for an FMI 3.0 FMU (its slave is a :class:`Fmi3Calls`)."""
+    return _instance(path, instance_name, unzip_directory, _instantiate_fmi3)
+
+
 @pytest.fixture(scope="session")
 def fmu_paths() -> Dict[str, Path]:
     """Every FMU of the package, (re)built from the current sources if needed."""
     return ensure_fmus()
+
+
+@pytest.fixture(scope="session")
+def fmu3_paths() -> Dict[str, Path]:
+    """Every FMU of the package as FMI 3.0, (re)built from the current sources if needed."""
+    return ensure_fmus(fmi_version=3)
 
 
 @pytest.fixture(scope="session")
@@ -176,6 +249,12 @@ def trajectory_fmu(fmu_paths) -> Path:
 def open_fmu():
     """The context manager :func:`fmu_instance` (tests use it through this fixture)."""
     return fmu_instance
+
+
+@pytest.fixture
+def open_fmu3():
+    """The context manager :func:`fmu3_instance`."""
+    return fmu3_instance
 
 
 @pytest.fixture

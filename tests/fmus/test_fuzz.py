@@ -1,4 +1,4 @@
-"""Property-based fuzzing of every FMU of the package (FMI 2.0 builds) through fmpy.
+"""Property-based fuzzing of every FMU of the package (FMI 2.0 and 3.0 builds) through fmpy.
 
 For each FMU, hypothesis draws runs from the model description alone
 (:mod:`fuzz_strategies`): parameters (in range, range edges, just outside, NaN, +-Inf,
@@ -11,9 +11,9 @@ The property (what ``fmus/block.py`` promises):
 
 * no crash, no hang (a watchdog aborts the process with a traceback), no ``fmi2Fatal``;
 * every call returns OK or Warning, except ``fmi2DoStep`` returning ``fmi2Discard``
-  after the FMU logged a message with status Error (category ``logStatusError``) that
-  names one of its parameters or inputs; from the first such message on, every step is
-  discarded;
+  (``fmi3DoStep``: ``fmi3Error``) after the FMU logged a message with status Error
+  (category ``logStatusError``) that names one of its parameters or inputs; from the
+  first such message on, every step is refused so;
 * while every call returned OK/Warning and nothing was logged with status >= Error,
   every real output is finite;
 * after an error the instance terminates and frees cleanly, and a fresh instance of the
@@ -25,8 +25,8 @@ are fixed, and :data:`FORMER_FINDINGS` replays each reproduction strictly.
 
 pytest's terminal summary gets a section "FMU fuzzing": examples (inputs tried) per FMU
 and in total, how many were refused with an error.
-``FUZZ_EXAMPLES=<n>`` changes the examples per FMU (default 30); ``FUZZ_SEED=<n>`` draws
-other examples than the default (derandomised, reproducible) ones.
+``FUZZ_EXAMPLES=<n>`` changes the examples per FMU and FMI version (default 30);
+``FUZZ_SEED=<n>`` draws other examples than the default (derandomised, reproducible) ones.
 """
 from __future__ import annotations
 
@@ -47,7 +47,9 @@ from hypothesis import HealthCheck, given, seed, settings
 from fuzz_strategies import FuzzSpec, Scenario, scenarios
 from orchestrator.fmu_build import identifiers
 
-FMI2_DISCARD, FMI2_ERROR, FMI2_FATAL = 2, 3, 4
+FMI2_DISCARD, FMI2_ERROR, FMI2_FATAL = 2, 3, 4  # the same numbers in FMI 3.0
+#: The status of a refused step: fmi2DoStep discards, fmi3DoStep returns fmi3Error.
+REFUSED_STEP = {2: FMI2_DISCARD, 3: FMI2_ERROR}
 EXAMPLES = int(os.environ.get("FUZZ_EXAMPLES", "30"))
 SEED = os.environ.get("FUZZ_SEED")
 #: An example longer than this is a hang: the watchdog dumps every thread and exits.
@@ -66,18 +68,19 @@ class Fatal(AssertionError):
 
 
 @pytest.fixture(scope="module")
-def extracted(fmu_paths, tmp_path_factory):
+def extracted(fmu_paths, fmu3_paths, tmp_path_factory):
     """Each FMU extracted once (instantiating from an extracted folder costs ~5-20 ms)."""
     root = tmp_path_factory.mktemp("fuzz")
     directories = {}
 
-    def directory(identifier):
+    def directory(identifier, version=2):
         # once only: re-extracting would overwrite a shared library still mapped (the
         # pythonfmu library stays loaded after fmi2FreeInstance), a segmentation fault
-        if identifier not in directories:
-            directories[identifier] = fmpy.extract(str(fmu_paths[identifier]),
-                                                   unzipdir=str(root / identifier))
-        return directories[identifier]
+        if (identifier, version) not in directories:
+            paths = fmu_paths if version == 2 else fmu3_paths
+            directories[identifier, version] = fmpy.extract(
+                str(paths[identifier]), unzipdir=str(root / f"{identifier}-fmi{version}"))
+        return directories[identifier, version]
 
     yield directory
     shutil.rmtree(root, ignore_errors=True)
@@ -93,7 +96,7 @@ def summary_lines() -> List[str]:
     verdict = f"FAILED on {', '.join(failed)}" if failed else \
         "all survived (no crash, no fmi2Fatal, no hang, no unnamed error, no non-finite " \
         "output with status OK)"
-    lines = [f"{total['examples']} examples (inputs tried) on {len(_COUNTS)} FMUs, "
+    lines = [f"{total['examples']} examples (inputs tried) on {len(_COUNTS)} FMU builds, "
              f"{total['calls']} FMI calls, {total['steps']} steps: {total['refused']} "
              f"refused with an error, {total['clean']} ran without error; {verdict}"]
     for identifier, c in _COUNTS.items():
@@ -149,8 +152,9 @@ class Run:
 
     """
 
-    def __init__(self, spec: FuzzSpec, instance, scenario: Scenario):
+    def __init__(self, spec: FuzzSpec, instance, scenario: Scenario, fmi_version: int = 2):
         self.spec, self.instance, self.scenario = spec, instance, scenario
+        self.refused_step = REFUSED_STEP[fmi_version]
         self.names = spec.variable_names()
         self.outputs = [p.name for p in spec.outputs if p.type == "Real"]
         self.discards = self.calls = self.steps = 0
@@ -190,9 +194,9 @@ class Run:
                 self.instance.initialized = False
                 raise Fatal(f"{label} returned status {error.status} (fmi2Fatal): a Python "
                             f"exception reached pythonfmu\n{self.context()}") from None
-            assert step and error.status == FMI2_DISCARD, \
+            assert step and error.status == self.refused_step, \
                 f"{label} returned status {error.status}\n{self.context()}"
-            assert self.failed(), f"{label} discarded the step without logging an " \
+            assert self.failed(), f"{label} refused the step without logging an " \
                 f"error\n{self.context()}"
             self.check_errors()
             self.discards += 1
@@ -238,25 +242,27 @@ class Run:
         self.check_errors()
 
 
-def check_fresh_instance(open_fmu, spec: FuzzSpec, directory) -> None:
+def check_fresh_instance(open_fmu, spec: FuzzSpec, directory, fmi_version: int) -> None:
     """A new instance with default parameters runs one step without error."""
     with open_fmu(spec.path, INSTANCE_NAME, directory) as fmu:
-        fresh = Run(spec, fmu, Scenario(True, {}, 0.0, spec.default_step(), [{}, {}]))
+        fresh = Run(spec, fmu, Scenario(True, {}, 0.0, spec.default_step(), [{}, {}]),
+                    fmi_version)
         fresh.run()
         assert not fresh.failed(), "a fresh instance with default parameters failed " \
             f"after an earlier instance's error\n{fresh.context()}"
 
 
-def fuzz_one(open_fmu, spec: FuzzSpec, directory, scenario: Scenario) -> Run:
+def fuzz_one(open_fmu, spec: FuzzSpec, directory, scenario: Scenario,
+             fmi_version: int = 2) -> Run:
     """Run ``scenario`` on a new instance (``conftest.fmu_instance``: terminated and freed
     at the end, which must succeed) and check the property; after an error, check that a
     fresh instance works."""
-    counts = _COUNTS[spec.identifier]
+    counts = _COUNTS[_label(spec.identifier, fmi_version)]
     faulthandler.dump_traceback_later(WATCHDOG_S, exit=True)
     began = time.perf_counter()
     try:
         with open_fmu(spec.path, INSTANCE_NAME, directory) as fmu:
-            run = Run(spec, fmu, scenario)
+            run = Run(spec, fmu, scenario, fmi_version)
             try:
                 run.run()
             finally:
@@ -265,7 +271,7 @@ def fuzz_one(open_fmu, spec: FuzzSpec, directory, scenario: Scenario) -> Run:
                 counts["calls"] += run.calls
         if run.failed():
             counts["refused"] += 1
-            check_fresh_instance(open_fmu, spec, directory)
+            check_fresh_instance(open_fmu, spec, directory, fmi_version)
         else:
             counts["clean"] += 1
     finally:
@@ -275,24 +281,41 @@ def fuzz_one(open_fmu, spec: FuzzSpec, directory, scenario: Scenario) -> Run:
     return run
 
 
-@pytest.mark.parametrize("identifier", identifiers())
-def test_fuzz_fmu(identifier, fmu_paths, extracted, open_fmu):
-    spec = FuzzSpec.read(identifier, fmu_paths[identifier])
-    directory = extracted(identifier)
+def _label(identifier: str, fmi_version: int) -> str:
+    return identifier if fmi_version == 2 else f"{identifier} (FMI 3.0)"
 
-    @settings(max_examples=EXAMPLES, deadline=None, database=None,
+
+def fuzz_fmu(identifier, path, directory, open_fmu, examples, fmi_version) -> None:
+    """Hypothesis over :func:`scenarios` of one FMU, counted in the summary."""
+    spec = FuzzSpec.read(identifier, path)
+
+    @settings(max_examples=examples, deadline=None, database=None,
               derandomize=SEED is None, print_blob=False,
               suppress_health_check=[HealthCheck.function_scoped_fixture,
                                      HealthCheck.too_slow, HealthCheck.data_too_large])
     @given(scenario=scenarios(spec))
     def fuzz(scenario):
-        fuzz_one(open_fmu, spec, directory, scenario)
+        fuzz_one(open_fmu, spec, directory, scenario, fmi_version)
 
     if SEED is not None:
         fuzz = seed(int(SEED))(fuzz)
-    _COUNTS[identifier]["passed"] = 0
+    label = _label(identifier, fmi_version)
+    _COUNTS[label]["passed"] = 0
     fuzz()
-    _COUNTS[identifier]["passed"] = 1
+    _COUNTS[label]["passed"] = 1
+
+
+@pytest.mark.parametrize("identifier", identifiers())
+def test_fuzz_fmu(identifier, fmu_paths, extracted, open_fmu):
+    """The property on the FMI 2.0 build."""
+    fuzz_fmu(identifier, fmu_paths[identifier], extracted(identifier), open_fmu, EXAMPLES, 2)
+
+
+@pytest.mark.parametrize("identifier", identifiers())
+def test_fuzz_fmi3_build(identifier, fmu3_paths, extracted, open_fmu3):
+    """The same property on the FMI 3.0 build."""
+    fuzz_fmu(identifier, fmu3_paths[identifier], extracted(identifier, 3), open_fmu3,
+             EXAMPLES, 3)
 
 
 # ---------------------------------------------------------------------- findings, pinned
