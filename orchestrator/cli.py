@@ -35,11 +35,14 @@ def _assignments(args) -> list:
 
 
 def _apply_replacements(system, args) -> None:
+    from .swap import apply_swap
     for text in getattr(args, "replace", None) or []:
         name, eq, fmu = text.partition("=")
         if not eq or not name or not fmu:
             raise ConfigurationError(f"--replace expects NAME=FMU_OR_TYPE, got {text!r}")
         system.replace(name, fmu)
+    for path in getattr(args, "swap", None) or []:
+        apply_swap(system, path)
 
 
 def _apply_overrides(system, args) -> None:
@@ -321,6 +324,9 @@ def _add_run_options(parser, with_out=True) -> None:
     parser.add_argument("--replace", action="append", metavar="NAME=FMU_OR_TYPE",
                         help="swap the FMU of component NAME (a .fmu path or one of our FMU "
                              "types); refused with the list of port mismatches")
+    parser.add_argument("--swap", action="append", metavar="FILE",
+                        help="a swap with its own parameters and input wiring, from a JSON "
+                             "file (see README, 'Swapping components'); repeatable")
     parser.add_argument("--fmi-version", choices=["2", "3"],
                         help="build our FMU types as FMI 2.0 (default) or 3.0")
     if with_out:

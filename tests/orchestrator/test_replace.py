@@ -115,3 +115,27 @@ def test_replace_on_the_command_line(package_fmus, tmp_path, capsys):
     shutil.copy(package_fmus["CompliantSurface"], copy)
     assert main(["run", "surface-probe", "--replace", f"surface={copy}", "--quiet",
                  "--out", str(tmp_path / "run")]) == 0
+
+
+def test_a_swap_file_on_the_command_line(package_fmus, tmp_path, capsys):
+    """--swap FILE: the hub PD with its gains and the hub feedback, as flexlink-hubpd."""
+    import json
+    swap = tmp_path / "hub_pd.json"
+    swap.write_text(json.dumps({"component": "pd", "fmu": "HubPDController", **HUB_PD}))
+    runs = {}
+    for label, arguments in (("swapped", ["flexlink-pc", "--swap", str(swap)]),
+                             ("scenario", ["flexlink-hubpd"])):
+        assert main(["run", *arguments, "--stop", "1", "--quiet",
+                     "--out", str(tmp_path / label)]) == 0
+        runs[label] = np.loadtxt(tmp_path / label / "results.csv", delimiter=",",
+                                 skiprows=1)
+    assert np.array_equal(runs["swapped"], runs["scenario"])
+    for content, words in (("{", "is not JSON"), ('{"fmu": "HubPDController"}',
+                                                  "'component' is missing"),
+                           ('{"component": "pd", "fmu": "HubPDController", "wires": {}}',
+                            "unknown key 'wires'; valid keys: component, fmu, parameters, "
+                            "inputs")):
+        swap.write_text(content)
+        assert main(["run", "flexlink-pc", "--swap", str(swap), "--quiet",
+                     "--out", str(tmp_path / "bad")]) == 2
+        assert words in capsys.readouterr().err
