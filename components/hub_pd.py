@@ -16,8 +16,6 @@ so the passivity observer started at ``E(0) = 0.5 L Kp e(0)^2``
 nothing to do, unlike with the noncollocated tip PD (:mod:`components.tip_pd`).
 """
 
-import math
-
 from components.checks import real_number
 
 
@@ -45,10 +43,9 @@ class HubPD:
 
     def torque(self, x_d, v_d, theta, theta_dot):
         """Control torque ``tau`` [N m]; non-finite inputs raise ValueError naming them."""
-        for label, value in (("x_d", x_d), ("v_d", v_d), ("theta", theta),
-                             ("theta_dot", theta_dot)):
-            if not math.isfinite(value):
-                raise ValueError(f"input {label} = {value} is not finite")
+        x_d, v_d = real_number(x_d, "input x_d", "m"), real_number(v_d, "input v_d", "m/s")
+        theta = real_number(theta, "input theta", "rad")
+        theta_dot = real_number(theta_dot, "input theta_dot", "rad/s")
         return self.Kp * self.hub_error(x_d, theta) + self.Kd * (v_d / self.L - theta_dot)
 
     def initial_energy(self, x_d0, theta0):

@@ -404,8 +404,16 @@ def single_rate(system: System) -> str:
 
 
 def limitations(system: System, tool: str) -> List[str]:
-    """Why ``tool`` cannot run ``system`` from the SSP as we do (empty: it can)."""
+    """Why ``tool`` cannot run ``system`` from the SSP as we do (empty: it can).
+
+    A multi-rate system is one reason for every tool: cross-check its
+    :func:`single_rate` variant (as :func:`crosscheck_scenario` does)."""
     reasons = []
+    multi = [n for n, c in system.components.items() if c.step_multiple != 1]
+    if multi:
+        reasons.append(f"multi-rate ({', '.join(multi)} at a multiple of the base step): "
+                       f"SSP 1.0 cannot express it and {tool} steps every FMU at the base "
+                       f"step; cross-check the single-rate variant")
     if tool == "fmpy":
         values = system.component_parameters()
         connected = {c.destination for c in system.connections}

@@ -118,7 +118,8 @@ class BondAudit:
         side = self.flow_side
         v, e = outputs[side.own], inputs[side.given]
         q = float(v @ v)
-        alpha = pc_gain(-self.observer.energy, self.h, q)  # 0 on zero flow: carried over
+        # 0 on zero flow, or when the gain would overflow: the deficit is carried over
+        alpha = pc_gain(-self.observer.energy, self.h, q)
         if alpha == 0.0:
             return
         # The PC's force never exceeds the coupling's own effort: a larger damping force,

@@ -117,7 +117,7 @@ class Master:
         recorder = Recorder(self.output_names, self.n_steps, h, self.record, self.every,
                             self.stream_to)
         instances: Dict[str, FmuInstance] = {}
-        started = None
+        started = interrupt = None
         try:
             for n in self.names:
                 instances[n] = self.open_instance(n)
@@ -148,9 +148,12 @@ class Master:
                 self._loop(instances, ins, outs, y, recorder, progress, interrupt)
         except (SimulationError, KeyboardInterrupt) as error:
             results = self._finish(recorder, started, instances)
-            if isinstance(error, KeyboardInterrupt):
+            if isinstance(error, KeyboardInterrupt) or (interrupt and interrupt.raised):
                 t = (recorder.rows - 1) * h if recorder.rows else 0.0
-                error = SimulationError("master", "run", t, detail="interrupted by the user")
+                hit = "" if isinstance(error, KeyboardInterrupt) else \
+                    f" (a second Ctrl-C stopped component {error.component!r} in {error.call})"
+                error = SimulationError("master", "run", t,
+                                        detail="interrupted by the user" + hit)
             error.results = results
             raise error from None
         except BaseException:
@@ -269,8 +272,7 @@ class Master:
             if audit is not None:
                 audit.end_step(k)
             recorder.record(y)
-            if (k + 1) % report_every == 0:
-                if interrupt.raised:  # Ctrl-C, taken between steps
-                    raise KeyboardInterrupt
-                if progress is not None:
-                    progress(k + 1)
+            if interrupt.raised:  # Ctrl-C, taken between steps
+                raise KeyboardInterrupt
+            if progress is not None and (k + 1) % report_every == 0:
+                progress(k + 1)

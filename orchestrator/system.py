@@ -125,6 +125,18 @@ def resolve_fmu(reference: str, fmu_dir: Optional[Path] = None, fmi_version: int
     return fmu_build.ensure_fmus([reference], fmu_dir, fmi_version=fmi_version)[reference]
 
 
+def _fits(port, value) -> bool:
+    """Can ``value`` be set on ``port`` (a number on a Real, a whole number on an Integer
+    or Enumeration, a bool on a Boolean, a string on a String)?"""
+    if port.type == "String":
+        return isinstance(value, str)
+    if port.type == "Boolean":
+        return isinstance(value, bool)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    return port.type == "Real" or float(value).is_integer()
+
+
 class System:
     """A co-simulation system: see the module docstring."""
 
@@ -208,53 +220,75 @@ class System:
         connections = self.connections
         if inputs is not None:
             for destination, source in inputs.items():
+                if not isinstance(source, str):
+                    raise ConfigurationError(f"replace {name!r}: the source of input "
+                                             f"{destination!r} must be 'component.output', "
+                                             f"got {source!r}")
                 split_port(source)
             connections = [c for c in connections if split_port(c.destination)[0] != name]
             connections += [Connection(source, f"{name}.{destination}")
                             for destination, source in inputs.items()]
         values = dict(self.components[name].parameters if parameters is None else parameters)
-        carried = ["output"] + (["input"] if inputs is None else []) + \
-            (["parameter"] if parameters is None else [])
-        mismatches = self._swap_mismatches(name, old, new, connections, values, carried)
+        mismatches = self._swap_mismatches(name, old, new, connections, values,
+                                           inputs is None, parameters is None)
         if mismatches:
             raise ConfigurationError(
                 f"cannot replace component {name!r} ({old.model_identifier}) by "
                 f"{new.model_identifier}:\n  - " + "\n  - ".join(mismatches))
+        before = (self.components[name].fmu, self.components[name].parameters,
+                  self.connections, dict(self.interfaces))
         self.components[name].fmu = str(fmu)
         self.components[name].parameters = values
         self.connections = connections
-        if self.interfaces:
-            self.interfaces[name] = new
+        if self.interfaces:  # resolved before: check the swapped system now
+            try:
+                self.resolve(fmu_dir)
+            except ConfigurationError:
+                (self.components[name].fmu, self.components[name].parameters,
+                 self.connections, self.interfaces) = before
+                raise
         return self
 
     def _swap_mismatches(self, name: str, old: FmuInterface, new: FmuInterface,
                          connections: Sequence[Connection], values: Mapping,
-                         carried: Sequence[str]) -> List[str]:
+                         same_inputs: bool, same_parameters: bool) -> List[str]:
         """What ``new`` lacks or declares otherwise among the ports of component ``name``
         that ``connections``, its parameter ``values`` and the system parameters use.
 
-        Type and unit are compared with the old FMU's port for the causalities in
-        ``carried`` (what the swap keeps as it was); new connections and new parameter
-        values are the caller's, and :meth:`resolve` checks the units of every
-        connection."""
-        used = [(split_port(c.source)[1], "output") for c in connections
+        Type and unit are compared with the old FMU's port for what the swap keeps as it
+        was: the outputs, the inputs if ``same_inputs``, the component's parameters if
+        ``same_parameters``, and always the targets of the system parameters and of the
+        step (their values are the system's); new connections are checked by
+        :meth:`resolve`. A new parameter value that a system parameter or the step would
+        override is refused."""
+        targets = {split_port(t)[1]: f"the system parameter {p.name!r}"
+                   for p in self.parameters.values() for t in p.targets
+                   if split_port(t)[0] == name}
+        targets.update({split_port(t)[1]: "the step (it follows the base step)"
+                        for t in self.step_targets if split_port(t)[0] == name})
+        mismatches = [f"{p}: set by {targets[p]}, which would override the swap's value"
+                      for p in values if not same_parameters and p in targets]
+        used = [(split_port(c.source)[1], "output", True) for c in connections
                 if split_port(c.source)[0] == name]
-        used += [(split_port(c.destination)[1], "input") for c in connections
+        used += [(split_port(c.destination)[1], "input", same_inputs) for c in connections
                  if split_port(c.destination)[0] == name]
-        targets = [t for p in self.parameters.values() for t in p.targets] + self.step_targets
-        used += [(p, "parameter") for p in values]
-        used += [(split_port(t)[1], "parameter") for t in targets if split_port(t)[0] == name]
-        mismatches = []
-        for variable, causality in dict.fromkeys(used):
+        used += [(p, "parameter", same_parameters) for p in values]
+        used += [(p, "parameter", True) for p in targets]
+        compared = {}
+        for variable, causality, carried in used:
+            compared[variable, causality] = compared.get((variable, causality), False) or carried
+        for (variable, causality), carried in compared.items():
             before, after = old.ports.get(variable), new.ports.get(variable)
             settable = causality == "parameter" and after is not None and \
                 after.causality == "input"
             if after is None:
                 mismatches.append(f"{variable}: missing ({causality} used by the system)")
+            elif variable in values and not carried and not _fits(after, values[variable]):
+                mismatches.append(f"{variable} = {values[variable]!r} is no {after.type} value")
             elif after.causality != causality and not settable:
                 mismatches.append(f"{variable}: is {after.causality}, the system uses a "
                                   f"{causality}")
-            elif before is None or causality not in carried:
+            elif before is None or not carried:
                 continue
             elif after.type != before.type:
                 mismatches.append(f"{variable}: type {after.type}, was {before.type}")

@@ -5,10 +5,11 @@ Hannaford, fig. 9).
 and with the time-domain passivity controllers. Two swaps of one component show what the
 two-port does: ``flexlink-direct`` removes it (the tip PD drives the plant and the
 source's virtual feedback directly; with the PCs off the two-port is transparent, so
-this runs exactly as ``flexlink-nopc``), and ``flexlink-hubpd`` is ``flexlink-pc`` with
-the tip PD replaced (:meth:`~orchestrator.system.System.replace`, rewired to the hub
-angle) by the collocated ``HubPDController`` (passive: its observer stays non-negative
-and the PCs have nothing to dissipate).
+this runs exactly as ``flexlink-nopc``), and ``flexlink-hubpd`` replaces the tip PD by
+the collocated ``HubPDController`` on the hub angle (passive: its observer stays
+non-negative and the PCs have nothing to dissipate; wired here by hand, it is what a
+user's :meth:`~orchestrator.system.System.replace` of ``flexlink-pc``'s PD with the hub
+feedback must give, which the tests check).
 
 ``SineTrajectory`` (``x_d = A sin(omega t)``) and the ``FlexibleLinkPlant`` feed the
 ``TipPDController``; its torque enters the ``PassivityTwoPort`` at both ports: the right
@@ -69,17 +70,14 @@ def build(name: str, pc: str, controller: str, **values) -> System:
                {**{n: values[n] for n, *_ in LINK}, "max_tip": values["max_tip"]})
     system.add("source", "SineTrajectory", {"amplitude": values["amplitude"],
                                             "omega": values["omega"]})
-    tip_gains = {p.name: values.get(p.name, p.default) for p in TIP_GAINS}
-    system.add("pd", "TipPDController", tip_gains)
-    for port, source in {**REFERENCE, **FEEDBACK["tip"]}.items():
-        system.connect(source, f"pd.{port}")
     if controller == "tip":
-        pd = TipPD(tip_gains["Kp"], tip_gains["Kd"])
-    else:  # the swap: same loop, the PD measures the hub (System.replace rewires it)
+        pd = TipPD(values["Kp"], values["Kd"])
+        system.add("pd", "TipPDController", {"Kp": pd.Kp, "Kd": pd.Kd})
+    else:
         pd = HubPD(values["Kp_hub"], values["Kd_hub"], values["L"])
-        system.replace("pd", "HubPDController",
-                       parameters={"Kp": pd.Kp, "Kd": pd.Kd, "L": pd.L},
-                       inputs={**REFERENCE, **FEEDBACK["hub"]})
+        system.add("pd", "HubPDController", {"Kp": pd.Kp, "Kd": pd.Kd, "L": pd.L})
+    for port, source in {**REFERENCE, **FEEDBACK[controller]}.items():
+        system.connect(source, f"pd.{port}")
     E0 = pd.initial_energy(x_d0, 0.0)  # the link starts at rest at 0
     if pc == "none":
         system.connect("pd.tau", "plant.tau")

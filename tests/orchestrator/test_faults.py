@@ -5,6 +5,7 @@ import json
 import subprocess
 import sys
 import tempfile
+import time
 import zipfile
 from pathlib import Path
 
@@ -152,33 +153,41 @@ def test_damaged_and_foreign_files_are_refused(package_fmus, tmp_path):
             System("bad", 0.1, 0.1).add("x", str(path)).resolve()
 
 
-def test_ctrl_c_on_the_command_line_keeps_the_results_and_says_so(package_fmus, tmp_path):
+def test_ctrl_c_on_the_command_line_keeps_the_results_and_says_so(package_fmus, tmp_path,
+                                                                 leftovers):
     """A real SIGINT to ``mcosim run`` in the middle of a long run: exit status 1, the
     message names the master, the call and the time, results.csv holds the rows up to
     there, summary.json says failed, and no temporary folder is left behind."""
+    import os
+    import re
+    import select
     import signal
-    import time
 
-    before = set(Path(tempfile.gettempdir()).glob("mcosim-*"))
     out = tmp_path / "run"
     mcosim = Path(sys.executable).parent / "mcosim"
     process = subprocess.Popen([str(mcosim), "run", "surface-probe", "--stop", "1000",
-                                "--out", str(out)], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True)
-    seen = ""
-    while "step/s]" not in seen and process.poll() is None:
-        seen += process.stderr.read(1)  # the progress bar: the run is stepping
-    time.sleep(0.5)
-    process.send_signal(signal.SIGINT)
-    _, err = process.communicate(timeout=60)
-    err = seen + err
-    assert process.returncode == 1, err
+                                "--out", str(out)], stdout=subprocess.DEVNULL,
+                               stderr=subprocess.PIPE)
+    try:
+        seen, deadline = b"", time.monotonic() + 120
+        # the progress bar's first update: the run is stepping (past its set-up)
+        while not re.search(rb"\|\s*[1-9]\d*/1000000", seen):
+            assert process.poll() is None and time.monotonic() < deadline, seen[-400:]
+            if select.select([process.stderr], [], [], 1.0)[0]:
+                seen += os.read(process.stderr.fileno(), 4096)
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+    err = (seen + err).decode()
+    assert process.returncode == 1, err[-2000:]
     assert "component 'master' failed in run at t = " in err and "interrupted by the user" in err
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "failed" and 0.0 < summary["failed_at_s"] < 1000.0
     rows = (out / "results.csv").read_text().splitlines()
     assert len(rows) > 2  # header and the rows up to the interruption
-    assert set(Path(tempfile.gettempdir()).glob("mcosim-*")) - before == set()
 
 
 def test_the_first_ctrl_c_is_deferred_to_the_next_step_boundary_the_second_is_not():
@@ -193,3 +202,23 @@ def test_the_first_ctrl_c_is_deferred_to_the_next_step_boundary_the_second_is_no
         with pytest.raises(KeyboardInterrupt):
             signal.raise_signal(signal.SIGINT)
     assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_an_fmu_failing_after_a_ctrl_c_is_reported_as_the_interruption(package_fmus,
+                                                                       probe_fmu):
+    """A second Ctrl-C lands wherever Python is, often inside an FMU, which then fails:
+    the run is still reported as interrupted by the user, naming the component hit."""
+    import signal
+
+    system = System("interrupted", step=0.01, stop=1.0)
+    system.add("probe", str(probe_fmu), {"fail_at": 0.5})
+
+    def ctrl_c_before_the_failing_step(done):
+        if done == 50:  # the flag goes up; the step from t = 0.5 s then fails
+            signal.raise_signal(signal.SIGINT)
+    with pytest.raises(SimulationError) as raised:
+        Master(system.resolve()).run(progress=ctrl_c_before_the_failing_step)
+    error = raised.value
+    assert (error.component, error.call) == ("master", "run")
+    assert "interrupted by the user (a second Ctrl-C stopped component 'probe' in " \
+           "fmi2DoStep)" in str(error)

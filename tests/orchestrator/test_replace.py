@@ -70,6 +70,14 @@ def test_a_rewired_swap_is_still_checked(package_fmus):
                                                  r"system\)"):
         system.replace("pd", "HubPDController", parameters={"gain": 1.0},
                        inputs=HUB_PD["inputs"])
+    with pytest.raises(ConfigurationError, match=r"Kp = 'stiff' is no Real value"):
+        system.replace("pd", "HubPDController", parameters={**HUB_PD["parameters"],
+                                                            "Kp": "stiff"},
+                       inputs=HUB_PD["inputs"])
+    with pytest.raises(ConfigurationError, match="the source of input 'theta' must be "
+                                                 "'component.output', got 5"):
+        system.replace("pd", "HubPDController", parameters=HUB_PD["parameters"],
+                       inputs={**HUB_PD["inputs"], "theta": 5})
     with pytest.raises(ConfigurationError, match=r"y: missing \(input used by the system\)"):
         system.replace("pd", "HubPDController", parameters=HUB_PD["parameters"],
                        inputs={**HUB_PD["inputs"], "y": "plant.y"})
@@ -79,6 +87,27 @@ def test_a_rewired_swap_is_still_checked(package_fmus):
                    inputs={**HUB_PD["inputs"], "theta": "plant.y"})
     with pytest.raises(ConfigurationError, match="unit"):
         system.resolve()
+    # a resolved system is checked at once, and left as it was when the swap is refused
+    system = get("flexlink-pc").system().resolve()
+    for source, words in (("plant.y", r"plant.y -> pd.theta: units differ \(m vs rad\)"),
+                          ("nowhere.q", "nowhere")):
+        with pytest.raises(ConfigurationError, match=words):
+            system.replace("pd", "HubPDController", parameters=HUB_PD["parameters"],
+                           inputs={**HUB_PD["inputs"], "theta": source})
+        assert system.components["pd"].fmu == "TipPDController"
+        assert system.interfaces["pd"].model_identifier == "TipPDController"
+        assert "pd.y" in {c.destination for c in system.connections}
+
+
+def test_a_swap_cannot_set_what_a_system_parameter_sets(package_fmus):
+    """surface-probe's system parameter 'stiffness' sets surface.k: a swap giving k its own
+    value would be silently overridden, so it is refused."""
+    system = get("surface-probe").system()
+    with pytest.raises(ConfigurationError, match="k: set by the system parameter "
+                                                 "'stiffness', which would override"):
+        system.replace("surface", "CompliantSurface", parameters={"k": 123.0})
+    system.replace("surface", "CompliantSurface", parameters={"n[1]": 1.0})
+    assert system.resolve().component_parameters()["surface"]["k"] == 1e5
 
 
 def test_a_component_can_be_swapped_for_its_fmi3_build(package_fmus):
