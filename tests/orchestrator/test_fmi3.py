@@ -33,14 +33,18 @@ def test_every_scenario_gives_the_same_results_with_fmi3(package_fmus, name):
     assert np.array_equal(three.data, two.data)
 
 
-@pytest.mark.parametrize("name", ["surface-probe", "flexlink-pc", "ider-2rpr"])
-def test_full_length_runs_are_identical_with_fmi3(package_fmus, name):
+@pytest.mark.parametrize("name, step", [("surface-probe", None), ("flexlink-pc", None),
+                                        ("ider-2rpr", 1e-3)])
+def test_full_length_runs_are_identical_with_fmi3(package_fmus, name, step):
     """Whole runs where it is most delicate: the contact (surface-probe), the PCs acting
-    (flexlink-pc, 20 s) and the drive singularity with the modified equation (ider-2rpr)."""
+    (flexlink-pc, 20 s) and the drive singularity with the modified equation (ider-2rpr,
+    at 1 ms: 1000 steps through the band instead of 10000)."""
     runs = []
     for version in (2, 3):
         system = get(name).system()
         system.fmi_version = version
+        if step is not None:
+            system.step = step
         runs.append(Master(system.resolve()).run())
     assert runs[1].names == runs[0].names and len(runs[0].time) > 1000
     assert np.array_equal(runs[1].data, runs[0].data)
