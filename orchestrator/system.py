@@ -273,10 +273,8 @@ class System:
         used += [(split_port(c.destination)[1], "input", same_inputs) for c in connections
                  if split_port(c.destination)[0] == name]
         used += [(p, "parameter", same_parameters) for p in values]
-        used += [(p, "parameter", True) for p in targets]
-        compared = {}
-        for variable, causality, carried in used:
-            compared[variable, causality] = compared.get((variable, causality), False) or carried
+        used += [(p, "parameter", True) for p in targets]  # last: a target is always compared
+        compared = {(variable, causality): carried for variable, causality, carried in used}
         for (variable, causality), carried in compared.items():
             before, after = old.ports.get(variable), new.ports.get(variable)
             settable = causality == "parameter" and after is not None and \

@@ -50,21 +50,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from components.checks import finite_vector
+from components.checks import finite_vector, real_number
 from components.closed_chain.mechanism import ClosedChainMechanism
 
 RELATIVE_TIME_STEP = 1e-4  # central-difference step, relative to the motion's time scale
-
-
-def _band(eps) -> float:
-    try:
-        value = float(eps)
-    except (TypeError, ValueError):
-        raise ValueError(f"eps = {eps!r} is not a real number") from None
-    if not np.isfinite(value) or value <= 0.0:
-        raise ValueError(f"eps = {value!r} rad is out of range: the band half-width must be "
-                         f"finite and > 0")
-    return value
 
 
 def force_matrix_rate(mech: ClosedChainMechanism, eta, eta_d) -> np.ndarray:
@@ -238,7 +227,7 @@ def inverse_dynamics(mech: ClosedChainMechanism, eta, eta_d, eta_dd, eta_ddd, ep
         With plain mode at an exactly singular ``A^T`` the forces are NaN and the
         condition number is Inf.
     """
-    eps = _band(eps)
+    eps = real_number(eps, "band half-width eps", "rad", minimum=0.0, strict=True)
     if mode not in ("robust", "plain"):
         raise ValueError(f"mode = {mode!r}: must be 'robust' or 'plain'")
     size = mech.n_joints

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.polynomial import polynomial
 from scipy.optimize import brentq
 
-from components.checks import real_number
+from components.checks import finite_vector, real_number
 from components.closed_chain.inverse_dynamics import consistency_residual
 from components.closed_chain.mechanism import ClosedChainMechanism, WorkspaceError
 
@@ -30,14 +30,10 @@ WRAP_LIMIT = np.pi / 2  # a sign change between angles larger than this is a wra
 
 
 def _line(start, direction):
-    start = np.array(start, dtype=float)
-    u = np.array(direction, dtype=float)
-    if start.ndim != 1 or u.shape != start.shape:
+    start, u = finite_vector(start, "start"), finite_vector(direction, "direction")
+    if u.shape != start.shape:
         raise ValueError(f"start {start.shape} and direction {u.shape} must be vectors of the "
                          f"same length")
-    for label, value in (("start", start), ("direction", u)):
-        if not np.all(np.isfinite(value)):
-            raise ValueError(f"{label} = {value.tolist()} contains NaN or Inf")
     norm = np.linalg.norm(u)
     if norm < 1e-12:
         raise ValueError(f"direction = {u.tolist()} has zero length")
