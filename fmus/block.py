@@ -12,8 +12,14 @@ delegate to a component of ``components/``:
     write the outputs for the current time, state and inputs;
 ``advance(t, h)``
     advance the internal state from ``t`` to ``t + h`` with the inputs held (zero-order
-    hold over the communication step). The inputs are those the master set before the
-    step call; outputs are not re-evaluated with them before ``advance``.
+    hold over the communication step): the inputs set last before the step call. A block
+    whose ``advance`` commits the sample ``compute_outputs`` evaluated (a sampled
+    controller, the PO/PC) sets :attr:`CosimBlock.commits_sample`, and the step
+    evaluates that sample from the inputs set last if no get did since;
+``stepped()``
+    optional: called at the end of a step, after the outputs were evaluated for the new
+    time, to keep what that evaluation found (a Newton guess); ``compute_outputs`` itself
+    changes no state.
 
 What this class guarantees, whatever the FMI version:
 
@@ -25,6 +31,11 @@ What this class guarantees, whatever the FMI version:
   lazily on the next get after any set), so that a master can propagate values in
   initialisation mode, and output start values that are the true initial outputs for the
   default parameters (``initial="exact"``);
+* FMI call semantics: a step advances from the state and the inputs set last, and a get
+  changes no state (``compute_outputs`` is a function of the time, the state and the
+  inputs; a hook keeps what it evaluates for ``advance`` only as a pending sample).
+  Calling a get any number of times, or never, between a set and the step gives the
+  same results, bit for bit (tests/fmus/test_call_semantics.py).
 * error handling that never lets a Python exception reach the FMI library. pythonfmu
   0.7.0 and pythonfmu3 0.3.4 turn any exception into status Fatal *and destroy the Python
   instance*, so a host that then calls terminate crashes. Instead, a bad parameter or
@@ -148,6 +159,9 @@ class CosimBlock:
     author = "manipulator-cosim"
     license = "MIT"
     description = ""
+    #: True for a block whose ``advance`` commits the sample ``compute_outputs``
+    #: evaluated: the step evaluates it first if an input changed since the last get.
+    commits_sample = False
     #: FMI call names used in messages; the adapters set their version's.
     FMI = "fmi"
     GET_REAL, SET_REAL = "GetReal", "SetReal"
@@ -338,6 +352,9 @@ class CosimBlock:
 
     def advance(self, t: float, h: float) -> None:
         """Advance the state from ``t`` to ``t + h``; stateless blocks keep the default."""
+
+    def stepped(self) -> None:
+        """Keep what the evaluation at the end of a step found (see the module docstring)."""
 
     # ------------------------------------------------------------------ error handling
     def _check_parameter_ranges(self) -> None:
@@ -588,15 +605,14 @@ class CosimBlock:
                 return False
 
         def step():
-            if self._parameters_changed:
-                self._refresh()
-            # No re-evaluation with the inputs just set: a block that evaluates one sample
-            # per step (e.g. a passivity observer) commits the sample last evaluated.
+            if self._parameters_changed or (self.commits_sample and self._outputs_stale):
+                self._refresh()  # the sample advance commits, from the inputs set last
             self.advance(current_time, step_size)
             self.time = current_time + step_size
             self._time_known = True
             self._evaluate_outputs()
             self._outputs_stale = False
+            self.stepped()
         return self._guarded(call, step)
 
     # ------------------------------------------------------------------ FMU state

@@ -5,8 +5,8 @@ Ports map onto :class:`components.force_control.PassivityForceController` (eqs. 
 23, 24, adaptive law 22 in joint space), on the nominal arm of :mod:`components.arm`.
 One sample per communication step (the paper's 2 ms when the controller runs at a step
 multiple of a finer base step): the sample at ``t_n`` is evaluated from the controller
-state after sample ``n-1`` and committed when the next step starts; ``dT`` must equal the
-controller's step. The payload model is ``payload_mode``: compensated (the payload below
+state after sample ``n-1`` and the inputs set last, and committed by the step from
+``t_n``; ``dT`` must equal the controller's step. The payload model is ``payload_mode``: compensated (the payload below
 is known), uncompensated (ignored) or adaptive (estimated from zero with gain ``Gamma``).
 """
 from components.arm import AnthropomorphicArm as ArmModel
@@ -26,6 +26,7 @@ class PassivityForceController(CosimSlave):
 
     description = ("Passivity-based force regulation and motion control (Siciliano & Villani "
                    "1996): integral force action along the plane normal, adaptive payload")
+    commits_sample = True  # advance commits the sample evaluated at t
 
     def declare_ports(self):
         self.parameter("lambda1", 200.0, "1/s", "Position gain lambda1", minimum=1e-12)

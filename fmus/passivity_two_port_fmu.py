@@ -4,8 +4,8 @@ Ports map onto :class:`components.passivity.TwoPortPassivity` (Ryu, Kwon & Hanna
 flows ``v_left``, ``v_right`` and the network's efforts ``f_left_in``, ``f_right_in`` in,
 the efforts after the PCs out (impedance causality; with admittance causality a port's
 flow is modified instead). One sample per communication step: the sample at ``t_n`` is
-evaluated from the state after sample ``n-1`` and the inputs at ``t_n`` and committed when
-the next step starts. ``dT`` must equal the communication step (a system binds it to its
+evaluated from the state after sample ``n-1`` and the inputs set last (at a get, or at the
+step if no get came after the set) and committed by the step from ``t_n``. ``dT`` must equal the communication step (a system binds it to its
 step with :meth:`orchestrator.core.system.System.bind_step`); a different step is an error at
 the first ``fmi2DoStep``, the first moment an FMU learns its step. With ``pc = off`` only
 the observer runs (the efforts pass unchanged).
@@ -23,6 +23,7 @@ class PassivityTwoPort(CosimSlave):
 
     description = ("Time-domain passivity observer and controllers of a two-port (Ryu, Kwon "
                    "& Hannaford): dissipates exactly the energy the two-port generates")
+    commits_sample = True
 
     def declare_ports(self):
         self.parameter("dT", 1e-3, "s", "Sample time of the PO/PC (must equal the "

@@ -68,11 +68,11 @@ class SingularityRobustID(CosimSlave):
                     depends_on=("x_d",))
         declare_singularity_ports(self, depends_on=("x_d",))
         self.mechanism = None
-        self.guess = None
+        self.guess = self.solution = None
 
     def build_component(self):
         self.mechanism = build_mechanism(self)
-        self.guess = None
+        self.guess = self.solution = None
 
     def _task(self, name):
         value = self.finite_input(name, 2)
@@ -99,8 +99,7 @@ class SingularityRobustID(CosimSlave):
                 f"{np.degrees(result.singularity_angle):.4g} deg, consistency residual "
                 f"{result.consistency_residual:.4g}): the trajectory violates the "
                 f"consistency condition {where}")
-        if self._initialized:  # follow the branch of the motion, not of start values
-            self.guess = motion[0]
+        self.solution = motion[0]  # pending: a get changes no state
         for name in ACTUATOR_UNITS:
             self.v[name] = self.v[f"{name}_dot"] = 0.0
         for name, value, rate in zip(mech.actuator_names, result.T, result.T_dot):
@@ -116,3 +115,6 @@ class SingularityRobustID(CosimSlave):
             self.v[f"singular[{i + 1}]"] = 1.0 if measured and result.singular[i] else 0.0
             self.v[f"singularity_measure[{i + 1}]"] = (result.singularity_measures[i]
                                                         if measured else 0.0)
+
+    def stepped(self):
+        self.guess = self.solution  # follow the branch of the motion, not of start values

@@ -6,9 +6,12 @@ start time, 0 unless set):
 
 * **Gauss-Seidel**: in the order of :func:`~orchestrator.core.ordering.step_order`. The
   state-output components (plants, sources) first step on the values at ``t_n`` and
-  publish their outputs together; then each feedthrough component sets its inputs from
-  the *current* outputs (so it sees what its sources computed in this macro step), steps
-  and publishes. A *refresh pass* then sets the inputs of every component with a direct-
+  publish their outputs together; then each feedthrough component steps from its sample
+  at ``t_n`` (on the inputs of that sample, set in the previous macro step: FMI's doStep
+  uses the inputs set last), sets its inputs from the *current* outputs (so it sees what
+  its sources computed in this macro step) and publishes its outputs for ``t_{n+1}``, so
+  that a sampled-data block (the PO/PC, a controller) commits at each step the sample it
+  published. A *refresh pass* then sets the inputs of every component with a direct-
   feedthrough output whose input was updated after it stepped and reads its outputs again
   (no step), so that every recorded output is consistent with the recorded inputs.
 * **Jacobi**: every component sets its inputs from the outputs at ``t_n``, then all step;
@@ -19,8 +22,9 @@ start time, 0 unless set):
   at ``t_{km}``, and publishes its outputs for ``t_{(k+1)m}`` when the base steps reach
   that time (held until then), together with the other state outputs, so a feedthrough
   consumer stepping in that base step sees them. A feedthrough component (Gauss-Seidel)
-  steps when its interval ends, on the inputs at ``t_{(k+1)m}``, as it does at ``m = 1``:
-  its output at a sample is computed from the inputs at that sample and held for ``m``
+  steps when its interval ends, from its sample at ``t_{km}`` on that sample's inputs,
+  then takes the sample at ``t_{(k+1)m}``, as it does at ``m = 1``: its output at a
+  sample is computed from the inputs at that sample and held for ``m``
   base steps (a sampled-data controller; with ``m`` base steps of ``h`` it gives what a
   single-rate co-simulation at ``m h`` gives it).
 
@@ -438,11 +442,13 @@ class Master:
         direct feedthrough); their gets write straight into y. The others step on old
         values and keep their outputs until they publish. ``_in_place``: the components
         whose inputs come from consecutive entries of y; their sets read y itself (no
-        gather). Not with manipulators, which change the inputs they deliver.
+        gather). Not with manipulators, which change the inputs they deliver, nor with
+        observers of the inputs, which must see the inputs set last before each step.
         """
         jacobi = self.system.algorithm == "jacobi"
         self._at_once = {n for n in self.names if not jacobi and n not in self.state_output}
-        self._in_place = {n for n in self.names if not self.manipulators
+        inspected = self.manipulators or hooks(self.observers, Observer, "before_step")
+        self._in_place = {n for n in self.names if not inspected
                           and n not in self._linear and self._sources[n].size > 0
                           and bool(np.all(np.diff(self._sources[n]) == 1))}
 
@@ -574,8 +580,8 @@ class Master:
         refresh = [tuple(s) for s in steppings if s.refreshed and not s.deferred]
         held = []  # stepped on the values at t_n, or deferred and due: published together
         report_every = max(1, self.n_steps // 200)
-        before = hooks(self.manipulators, Manipulator, "manipulate_inputs") + \
-            hooks(observers, Observer, "before_step")
+        manipulate = hooks(self.manipulators, Manipulator, "manipulate_inputs")
+        before = manipulate + hooks(observers, Observer, "before_step")
         after = hooks(observers, Observer, "end_step")
         time_rule = self.time_rule
         t0 = self.t0
@@ -592,22 +598,34 @@ class Master:
                     if deferred and (k + 1) % m == 0:  # its outputs for t_{k+1} are due
                         held.append((instance, out, where))
                     continue
-                if held and not on_old_values:
+                if on_old_values:  # set the values at t_n, step
+                    if src is not None:
+                        y.take(src, out=inp.values, mode="clip")
+                    for hook in before:
+                        hook(n, k + offset, inp.values, out.values)
+                    instance.set_reals(inp)
+                    instance.do_step(t, macro_step)
+                    if not deferred:  # deferred: read when due, at t_{k+m}
+                        held.append((instance, out, where))
+                    continue
+                # A feedthrough component steps from its sample on the inputs of that
+                # sample (set last: when it was taken, or by the refresh pass), then takes
+                # the next sample: the inputs from the current outputs, its outputs read
+                # back. The hooks see (and the manipulators change) the inputs the step
+                # uses.
+                if held:
                     self._publish(held, y)
+                if before:
+                    for hook in before:
+                        hook(n, k + offset, inp.values, out.values)
+                    if manipulate:
+                        instance.set_reals(inp)
+                instance.do_step(t0 + (k + offset) * h if time_rule is None
+                                 else time_rule(k + offset), macro_step)
                 if src is not None:
                     y.take(src, out=inp.values, mode="clip")
-                for hook in before:
-                    hook(n, k + offset, inp.values, out.values)
                 instance.set_reals(inp)
-                if offset:
-                    instance.do_step(t0 + (k + offset) * h if time_rule is None
-                                     else time_rule(k + offset), macro_step)
-                else:
-                    instance.do_step(t, macro_step)
-                if not on_old_values:
-                    instance.get_reals(out)  # its buffer is y[where]
-                elif not deferred:  # deferred: read when due, at t_{k+m}
-                    held.append((instance, out, where))
+                instance.get_reals(out)  # its buffer is y[where]
                 if loop is not None:
                     loop.solve(y, t0 + (k + 1) * h)
             self._publish(held, y)

@@ -85,12 +85,14 @@ def test_two_port_observer_and_controller(open_fmu, paths):
         for n in range(5):
             twoport.set({"v_left": 1.0, "v_right": 0.0, "f_left_in": -2.0, "f_right_in": -2.0})
             twoport.step(n * 0.01, 0.01)
-        # sample 0 (at initialisation) saw zero inputs, samples 1..5 generate 0.02 each
-        assert twoport.value("E_observed") == pytest.approx(-2.0 * 0.01 * 5, rel=1e-12)
+        # each step committed its sample from the inputs set last (samples 0..4), and the
+        # outputs at t = 0.05 are sample 5's from the inputs still set: six samples that
+        # generate 0.02 each
+        assert twoport.value("E_observed") == pytest.approx(-2.0 * 0.01 * 6, rel=1e-12)
         assert twoport.value("E_after_pc") == pytest.approx(0.0, abs=1e-15)
         assert twoport.value("alpha_left") == pytest.approx(2.0, rel=1e-12)
         assert twoport.value("f_left") == pytest.approx(0.0, abs=1e-12)  # -2 + alpha * 1
-        assert twoport.value("dissipated_left") == pytest.approx(0.1, rel=1e-12)
+        assert twoport.value("dissipated_left") == pytest.approx(0.12, rel=1e-12)
 
 
 def test_two_port_refuses_a_step_other_than_its_sample_time(open_fmu, paths):

@@ -61,8 +61,8 @@ def test_controller_refuses_bad_inputs_and_gains(refused, open_fmu, paths):
     with open_fmu(paths["PassivityForceController"]) as controller:
         controller.initialize()
         controller.set_vector("x_d", [3.0, 0.0, 0.0])  # beyond the arm's reach
-        controller.expect_discarded_step(0.0, 2e-3)
-        assert any("input x_d at t = 0.002 s" in m and "out of reach" in m
+        controller.expect_discarded_step(0.0, 2e-3)  # the sample at t = 0 has that x_d
+        assert any("input x_d at t = 0 s" in m and "out of reach" in m
                    for m in controller.errors())
     with open_fmu(paths["PassivityForceController"]) as controller:
         controller.initialize()

@@ -65,8 +65,9 @@ def test_a_slow_producer_and_a_fast_consumer(c_fmu):
     assert np.allclose(results["clock.y"], held, rtol=1e-15)
     assert list(results["clock.steps"]) == list(rows // m)
     assert np.array_equal(results["hold.y"], results["clock.y"])  # consistent in every row
-    # the consumer steps over [t_k, t_k+1] on the producer's value at t_k+1
-    integral = np.concatenate([[0.0], np.cumsum(H * results["clock.y"][1:])])
+    # the consumer steps over [t_k, t_k+1] on its sample at t_k (the inputs set last:
+    # FMI's doStep), the producer's value at t_k, as its outputs show in row k
+    integral = np.concatenate([[0.0], np.cumsum(H * results["clock.y"][:-1])])
     assert np.allclose(results["hold.integral"], integral, rtol=1e-14)
     assert np.allclose(results["hold.last_t"][1:], H * rows[:-1], rtol=1e-15)
 
@@ -79,8 +80,9 @@ def test_a_fast_producer_and_a_slow_consumer(c_fmu):
     assert np.allclose(results["clock.y"], H * rows, rtol=1e-15)
     # it samples at t = 3 j h (its first sample the initial value at t = 0) and holds
     assert np.allclose(results["hold.y"], H * sample, rtol=1e-15)
-    assert np.allclose(results["hold.sampled"][m:], H * sample[m:], rtol=1e-15)
+    # each step of 3 h, [3 (j - 1) h, 3 j h], integrates the sample it starts from (the
+    # inputs set last: FMI's doStep), 3 h * (3 (j - 1) h)
+    assert np.allclose(results["hold.sampled"][m:], H * (sample[m:] - m), rtol=1e-15)
     assert np.allclose(results["hold.last_t"][m:], H * (sample[m:] - m), rtol=1e-14)
-    # each step of 3 h integrates the sample that ends it: 3 h * (3 j h)
-    integral = [sum(m * H * (m * j * H) for j in range(1, r // m + 1)) for r in rows]
+    integral = [sum(m * H * (m * (j - 1) * H) for j in range(1, r // m + 1)) for r in rows]
     assert np.allclose(results["hold.integral"], integral, rtol=1e-14)

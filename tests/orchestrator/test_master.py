@@ -102,9 +102,11 @@ def test_multi_rate_component_samples_and_holds(built_fmus, probe_fmu):
     start = results["probe.step_start"]
     for row in range(m, len(k)):
         sample = m * (row // m)  # the last sample time, in base steps
-        # it samples its source at t = j m h, after the source has stepped there, and its
-        # step covers [(j - 1) m h, j m h]; held until the next sample
-        assert sampled[row] == x_d[sample]
+        # it samples its source at t = j m h, after the source has stepped there; its step
+        # covers [(j - 1) m h, j m h] on the inputs of the sample it steps from, those at
+        # (j - 1) m h (FMI: doStep uses the inputs set last); held until the next sample
+        assert sampled[row] == x_d[sample - m]
+        assert results["probe.echo"][row] == x_d[sample]  # its outputs: the fresh sample
         assert start[row] == pytest.approx((sample - m) * h, abs=1e-15)
 
 
@@ -133,7 +135,11 @@ def test_third_party_fmu_without_dependencies_is_treated_as_feedthrough(built_fm
     system.connect("source.x_d[1]", "gain.u")
     assert system.resolve().interfaces["gain"].feedthrough == {"y": frozenset({"u"})}
     results = run(system)
-    assert np.allclose(results["gain.y"][1:], 3.0 * results["source.x_d[1]"][1:], rtol=1e-15)
+    # Stepped after its source, from its sample at t_k on the inputs set last (FMI's doStep
+    # uses those); it computes y only in doStep, not when an input is set as FMI asks of
+    # an output with direct dependency, so y is one sample late, as under Jacobi
+    # (docs/orchestrator.md)
+    assert np.allclose(results["gain.y"][1:], 3.0 * results["source.x_d[1]"][:-1], rtol=1e-15)
 
     loop = System("loop", step=0.01, stop=0.1, resolver=package_fmus)
     loop.add("a", str(plain_gain_fmu))
