@@ -206,6 +206,8 @@ def cmd_analyze(args) -> int:
 
 
 def cmd_crosscheck(args) -> int:
+    """``mcosim crosscheck``: the table and crosscheck.csv; 1 if a tool's state outputs
+    differ from our run of its algorithm (status ``differs``)."""
     from ..interop.crosscheck import crosscheck
     from ..interop.report import markdown_table
     from ..scenarios import SCENARIOS
@@ -218,7 +220,11 @@ def cmd_crosscheck(args) -> int:
     rows = crosscheck(names, out, stop=args.stop)
     print(markdown_table(rows))
     print(f"wrote {out / 'crosscheck.csv'}")
-    return 0
+    differing = [f"{r['scenario']} in {r['tool']}" for r in rows if r["status"] == "differs"]
+    if differing:
+        print(f"the state outputs differ from our run of the same algorithm: "
+              f"{', '.join(differing)}", file=sys.stderr)
+    return 1 if differing else 0
 
 
 def cmd_coupling_study(args) -> int:

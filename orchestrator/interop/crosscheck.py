@@ -15,11 +15,17 @@ For a scenario the system is built (as its single-rate variant,
   the SSP) and run by fmpy's ``simulate_fmu``.
 
 Every tool's master is Jacobi (:mod:`orchestrator.interop.tools`), so each is compared with
-our Jacobi run; the differences are the tools' conventions. To show that nothing else
-differs, each tool is also compared with our Jacobi master run under the tool's
-conventions, time keeping included (:mod:`orchestrator.interop.conventions`): these agree
-bit for bit in every scenario the tools can run (the ecos command line within its print
-resolution). A tool that cannot run a scenario is not run
+our Jacobi run; the differences are the tools' conventions. The physics is checked first:
+the state outputs (the outputs with no direct feedthrough, which carry the trajectories of
+the plants and the committed states of the other blocks) against our master running the
+tool's algorithm (fmpy: no initial propagation, inputs 0.0 at the first step; both:
+``t += h``) with no emulation of the order in which the tool calls the FMUs; they must
+agree within :data:`STATE_TOLERANCE` relative, else the row's status is ``differs``. The
+recorded feedthrough outputs may differ by a tool's read-back convention (ecos records
+them refreshed from the current inputs); to show that nothing else differs, each tool is
+also compared, every output, with our Jacobi master run under the tool's conventions
+(:mod:`orchestrator.interop.conventions`): these agree bit for bit in every scenario the
+tools can run (the ecos command line within its print resolution). A tool that cannot run a scenario is not run
 (:func:`~orchestrator.interop.limitations.limitations`); every tool runs only up to where
 our runs succeed.
 
@@ -59,6 +65,12 @@ from .tools import (
     family,
     recorded_outputs,
 )
+
+#: How far a tool's state outputs (those with no direct feedthrough: the plants' motion,
+#: the sources', the PO/PC's and controllers' committed states) may differ, relative,
+#: from our master's run of the tool's algorithm (the ecos command line: beyond its
+#: print resolution) before the row's status is ``differs``.
+STATE_TOLERANCE = 1e-9
 
 #: The labels of the context our FMUs add to an error they log (``fmus.block``).
 FMU_CONTEXT_LABELS = ("inputs and parameters set", "values far outside the usual range",
@@ -160,19 +172,8 @@ def _tool_row(name: str, tool: str, series: Series, jacobi: Series, seidel: Seri
     drift = _drift(tool, series, system.step)
     if not math.isnan(drift):
         alignment += f"; its time is accumulated (t += h): max |t - n h| = {drift:.2g} s"
-    if family(tool) == "fmpy":
-        reasons.append(Reason("fmpy-zero-first-inputs"))
-    else:
-        reasons.append(Reason("ecos-refreshed-outputs"))
-        # Against our Jacobi with the same time keeping, so that only the refresh shows.
-        states = None if isinstance(accumulated, SimulationError) else \
-            compare(accumulated, series, names=_state_outputs(system), atol=atol)
-        if states is not None and states.relative > 1e-9:
-            culprits = [n for n, i in system.interfaces.items()
-                        if i.model_identifier == "PassivityTwoPort"]
-            reasons.append(Reason("ecos-state-outputs-differ", {
-                "variable": states.variable, "relative": states.relative,
-                "culprits": culprits}))
+    reasons.append(Reason("fmpy-zero-first-inputs" if family(tool) == "fmpy"
+                          else "ecos-refreshed-outputs"))
     flips = [k for k, v in time_rounding_samples(jacobi, series, atol=atol)
              if v == plain.variable]
     if 0 < len(flips) <= 3:
@@ -189,8 +190,20 @@ def _tool_row(name: str, tool: str, series: Series, jacobi: Series, seidel: Seri
         "family": family(tool), "variable": same.variable, "absolute": same.absolute,
         "resolution": ECOS_CSV_RESOLUTION if cli else None}))
     reasons.append(Reason("vs-gauss-seidel", {"variable": gs.variable}))
-    return _row(name, tool, ALGORITHMS[family(tool)], "mcosim jacobi", reasons,
+    # The physics: the state outputs against our master's run of the tool's algorithm
+    # (fmpy: no initial propagation; ecos: its time keeping), no call order emulated.
+    reference = emulated if family(tool) == "fmpy" else accumulated
+    states = None if isinstance(reference, SimulationError) else \
+        compare(reference, series, names=_state_outputs(system), atol=atol)
+    status = "ok"
+    if states is None or states.relative > STATE_TOLERANCE:
+        status = "differs"
+        reasons.append(Reason("state-outputs-differ", {
+            "variable": None if states is None else states.variable,
+            "relative": None if states is None else states.relative}))
+    return _row(name, tool, ALGORITHMS[family(tool)], "mcosim jacobi", reasons, status,
                 max_relative_difference=plain.relative, worst_variable=plain.variable,
+                state_outputs=math.nan if states is None else states.relative,
                 with_tool_conventions=same.relative, vs_gauss_seidel=gs.relative,
                 rows=plain.rows, alignment=alignment)
 
@@ -208,9 +221,16 @@ def _container_row(name: str, system: System, jacobi: Series, seidel: Series,
         return _row(name, "fmucontainer", algorithm, "",
                     [Reason("tool-failed", {"message": str(error)})], status="failed")
     plain, gs = compare(jacobi, series), compare(seidel, series)
-    return _row(name, "fmucontainer", algorithm, "mcosim jacobi",
-                [Reason("vs-gauss-seidel", {"variable": gs.variable})],
+    states = compare(jacobi, series, names=_state_outputs(system))
+    reasons = [Reason("vs-gauss-seidel", {"variable": gs.variable})]
+    status = "ok"
+    if states.relative > STATE_TOLERANCE:
+        status = "differs"
+        reasons.append(Reason("state-outputs-differ", {"variable": states.variable,
+                                                       "relative": states.relative}))
+    return _row(name, "fmucontainer", algorithm, "mcosim jacobi", reasons, status,
                 max_relative_difference=plain.relative, worst_variable=plain.variable,
+                state_outputs=states.relative,
                 with_tool_conventions=plain.relative, vs_gauss_seidel=gs.relative,
                 rows=plain.rows, alignment=ALIGNMENT["fmucontainer"])
 

@@ -40,9 +40,9 @@ CODES = {
                               "zero inputs",
     "ecos-refreshed-outputs": "the difference to our Jacobi: ecos records feedthrough "
                               "outputs refreshed from the current inputs",
-    "ecos-state-outputs-differ": "outputs without direct feedthrough differ too, as an FMU "
-                                 "steps differently after ecos's refresh (variable, "
-                                 "relative, culprits: the PassivityTwoPort components)",
+    "state-outputs-differ": "the state outputs differ from our master's run of the tool's "
+                            "algorithm beyond the tolerance (variable, relative; None if "
+                            "ours failed)",
     "time-rounding-samples": "the worst variable differs in a few samples where it jumps "
                              "in time and the two time keepings fall on either side "
                              "(variable, times, without: its difference without them)",

@@ -3,7 +3,8 @@
 A row carries its reasons as data (:class:`~orchestrator.interop.reasons.Reason`); here,
 last, they become prose: the ``notes`` column (:func:`notes`, every reason in full) and
 the table's cells (:func:`markdown_table`, the reason a tool was not run or failed in
-short). A row that was compared (status ``ok``) says in its notes the step, the stop time
+short). A row that was compared (status ``ok``, or ``differs`` where its state outputs
+differ from our run of the tool's algorithm) says in its notes the step, the stop time
 and the reasons of its scenario (:data:`~orchestrator.interop.reasons.SCENARIO_CODES`)
 first; a row that was not says only why.
 """
@@ -17,8 +18,11 @@ from .reasons import SCENARIO_CODES, Reason
 
 #: The columns of ``crosscheck.csv``; ``reasons`` holds the codes, ``;``-separated.
 COLUMNS = ("scenario", "tool", "algorithm", "status", "compared_with", "max_relative_difference",
-           "worst_variable", "with_tool_conventions", "vs_gauss_seidel", "rows", "alignment",
-           "notes", "reasons")
+           "worst_variable", "state_outputs", "with_tool_conventions", "vs_gauss_seidel", "rows",
+           "alignment", "notes", "reasons")
+
+#: The statuses of a row whose tool ran and was compared.
+COMPARED = ("ok", "differs")
 
 #: The algorithm of each row's master, in short, for the table.
 SHORT_ALGORITHMS = {
@@ -44,13 +48,10 @@ def _explained_failure(d) -> str:
 
 
 def _state_outputs_differ(d) -> str:
-    text = (f"outputs without direct feedthrough differ too (worst {d['variable']}: "
-            f"{d['relative']:.3g}): an FMU steps differently when its outputs are read "
-            f"between fmi2SetReal and fmi2DoStep, as ecos's refresh does")
-    if d["culprits"]:
-        text += (f" ({', '.join(d['culprits'])}: PassivityTwoPort commits at fmi2DoStep the "
-                 f"PO/PC sample it evaluated last)")
-    return text
+    if d["relative"] is None:
+        return "the state outputs could not be compared: our run of the tool's algorithm failed"
+    return (f"the physics differs: state output {d['variable']} differs by "
+            f"{d['relative']:.3g} relative from our master's run of the tool's algorithm")
 
 
 def _time_rounding_samples(d) -> str:
@@ -106,7 +107,7 @@ DESCRIPTIONS: Dict[str, Callable[[Mapping[str, object]], str]] = {
                                          "on zero inputs (no initial propagation)"),
     "ecos-refreshed-outputs": lambda d: ("difference to our Jacobi: ecos records feedthrough "
                                          "outputs refreshed from the current inputs"),
-    "ecos-state-outputs-differ": _state_outputs_differ,
+    "state-outputs-differ": _state_outputs_differ,
     "time-rounding-samples": _time_rounding_samples,
     "time-keeping": _time_keeping,
     "tool-conventions": _tool_conventions,
@@ -167,7 +168,7 @@ def notes(row: Mapping[str, object]) -> str:
     """
     if row["status"] == "not run":
         return "not run: " + "; ".join(describe(r) for r in _own(row))
-    if row["status"] != "ok":
+    if row["status"] not in COMPARED:
         return "; ".join(describe(r) for r in _own(row))
     parts = [f"step {row['step']:g} s, stop {row['stop']:g} s"]
     parts += [describe(r) for r in row["reasons"]]
@@ -198,7 +199,7 @@ def write_table(rows: Sequence[Mapping[str, object]], path) -> Path:
 
 def _difference_cell(row: Mapping[str, object]) -> str:
     """The difference to our Jacobi and its worst variable; for a row not compared, why."""
-    if row["status"] == "ok":
+    if row["status"] in COMPARED:
         return f"{tables.general(row['max_relative_difference'])} ({row['worst_variable']})"
     if row["status"] == "not run":
         return "not run: " + "; ".join(_brief(r) for r in _own(row))
@@ -213,7 +214,7 @@ def _difference_cell(row: Mapping[str, object]) -> str:
 def _tool_column(key: str) -> Callable[[Mapping[str, object]], str]:
     """A difference of a tool's row (empty for ours and for a row not compared)."""
     return lambda row: (tables.general(row[key])
-                        if row["status"] == "ok" and row["tool"] != "mcosim" else "")
+                        if row["status"] in COMPARED and row["tool"] != "mcosim" else "")
 
 
 #: The columns of :func:`markdown_table`.
@@ -223,6 +224,8 @@ TABLE = (
     tables.Column("tool", lambda r: r["tool"]),
     tables.Column("algorithm", lambda r: SHORT_ALGORITHMS.get(r["tool"], "")),
     tables.Column("max rel. difference vs our Jacobi (worst)", _difference_cell),
+    tables.Column("state outputs vs ours, same algorithm", lambda r: (
+        _tool_column("state_outputs")(r) + (" (DIFFERS)" if r["status"] == "differs" else ""))),
     tables.Column("with the tool's conventions", _tool_column("with_tool_conventions")),
     tables.Column("vs our Gauss-Seidel", _tool_column("vs_gauss_seidel")),
 )
@@ -230,7 +233,8 @@ TABLE = (
 
 def markdown_table(rows: Sequence[Mapping[str, object]]) -> str:
     """The table of the docs: scenario | tool | algorithm | max rel. difference vs our
-    Jacobi (worst variable) | with the tool's conventions | vs our Gauss-Seidel.
+    Jacobi (worst variable) | state outputs vs our run of the tool's algorithm | with the
+    tool's conventions | vs our Gauss-Seidel.
 
     Parameters
     ----------

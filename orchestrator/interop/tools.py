@@ -31,11 +31,10 @@ propagation and no refresh; its rows are ``t = n h``.
 
 So the matching algorithm of ours is **Jacobi** for all four. The differences against our
 plain Jacobi run are the tools' conventions: fmpy's zero inputs at the first step, ecos's
-refreshed feedthrough outputs, and the time keeping. (ecos's refresh also changes the
-coupling of an FMU whose step depends on whether its outputs were read between
-``fmi2SetReal`` and ``fmi2DoStep``: our ``PassivityTwoPort`` commits at ``fmi2DoStep`` the
-PO/PC sample it evaluated last, which after ecos's refresh is the one for the inputs just
-exchanged, in a plain Jacobi run the one evaluated at the end of its previous step.)
+refreshed feedthrough outputs, and the time keeping. ecos's refresh does not change the
+coupling: a get changes no state of our FMUs (``fmus/block.py``: a step advances from the
+inputs set last, read or not), so the state outputs of every tool agree with our Jacobi
+run of its algorithm (the cross-check's ``state_outputs`` column).
 """
 from __future__ import annotations
 
@@ -51,7 +50,8 @@ ALGORITHMS = {
     "mcosim-jacobi": "Jacobi: every FMU steps on the outputs of the previous communication "
                      "point; initial outputs propagated in initialisation mode",
     "mcosim-gauss-seidel": "Gauss-Seidel: state-output FMUs step first on the values at t_n, "
-                           "feedthrough FMUs then in dependency order on the fresh outputs, "
+                           "feedthrough FMUs then in dependency order, each stepping on its "
+                           "sample at t_n and taking the next from the fresh outputs, "
                            "then a refresh pass",
     "fmpy": "Jacobi: every FMU (SSD order) steps on the outputs of the previous communication "
             "point, connections applied after all have stepped; no initial propagation: "

@@ -86,6 +86,7 @@ class Runs:
                 "seidel": lambda: run_ours(s, "gauss-seidel"),
                 "fmpy_conventions": lambda: run_ours(s, "jacobi", "fmpy"),
                 "ecos_conventions": lambda: run_ours(s, "jacobi", "ecos"),
+                "time_conventions": lambda: run_ours(s, "jacobi", "time"),
                 "fmpy": lambda: run_fmpy(self.ssp, s),
                 "ecospy": lambda: run_ecospy(self.ssp, s),
                 "ecos_cli": lambda: run_ecos_cli(self.ssp, s, self.folder),
@@ -206,20 +207,18 @@ def test_ecospy_is_jacobi_with_refreshed_outputs(runs, name):
     same = compare(r.ecos_conventions, ecos)  # outputs refreshed after the exchange, t += h
     assert same.relative <= TOL, same
     # The coupling is our Jacobi: every output that does not feed through agrees with our
-    # plain Jacobi run; only the refreshed feedthrough outputs differ. Except where an FMU
-    # steps differently when its outputs are read between fmi2SetReal and fmi2DoStep:
-    # PassivityTwoPort commits at fmi2DoStep the PO/PC sample it last evaluated, which
-    # after ecos's refresh is the one for the inputs just exchanged and in a plain Jacobi
-    # run the one evaluated at the end of its previous step (see the crosscheck notes).
-    # (The trajectory's acceleration and jerk at t = T are the one-sample exception of the
-    # time keeping, as for fmpy.)
+    # Jacobi run with ecos's time keeping (t += h) and no emulation of its call order
+    # (ecos sets the inputs and reads the outputs again before each step; since issue 16
+    # a get changes no state of our FMUs, the PO/PC two-port's included). Only the
+    # refreshed feedthrough outputs differ from our plain run.
     states = r.state_outputs()
+    physics = compare(r.time_conventions, ecos, names=states)
+    assert physics.relative <= TOL, physics
+    # (The trajectory's acceleration and jerk at t = T are the one-sample exception of the
+    # time keeping against our n h, as for fmpy.)
     flips = [(k, v) for k, v in time_rounding_samples(r.jacobi, ecos) if v in states]
     plain = compare(r.jacobi, ecos, names=states, exclude=flips)
-    if name == "flexlink-pc":
-        assert plain.relative > 1e-3, plain
-    else:
-        assert plain.relative <= TOL, plain
+    assert plain.relative <= TOL, plain
     assert compare(r.seidel, ecos, exclude=flips).relative > 1e-4  # not Gauss-Seidel
     if name == "surface-probe":
         assert sorted(flips) == [(1000, "trajectory.a_d[1]"), (1000, "trajectory.j_d[1]")]
@@ -322,14 +321,16 @@ def test_crosscheck_writes_the_table(built_fmus, tmp_path):
     by = {(r["scenario"], r["tool"]): r for r in rows}
     fmpy = by["surface-probe", "fmpy"]
     assert fmpy["status"] == "ok" and fmpy["with_tool_conventions"] <= TOL
+    assert fmpy["state_outputs"] <= TOL  # the physics, against our run of fmpy's algorithm
     assert fmpy["algorithm"].startswith("Jacobi")
     for tool in ("ecospy", "ecos-cli"):
         row = by["surface-probe", tool]
         assert row["status"] in ("ok", "not run")
         if row["status"] == "ok":
-            assert row["with_tool_conventions"] <= TOL
+            assert row["with_tool_conventions"] <= TOL and row["state_outputs"] <= TOL
     container = by["surface-probe", "fmucontainer"]
     assert container["status"] == "ok" and container["max_relative_difference"] == 0.0
+    assert container["state_outputs"] == 0.0
     # The controller steps every 10 base steps, which SSP 1.0 cannot say: the scenario is
     # cross-checked as its single-rate variant (every row says so), and agrees where the
     # tools can run it.
@@ -356,7 +357,7 @@ def test_crosscheck_writes_the_table(built_fmus, tmp_path):
     text = markdown_table(rows)
     assert "`surface-probe` | mcosim" in text
     assert ("| `force-case1a` (single-rate) | fmpy | Jacobi, inputs 0.0 at the first step | "
-            "not run: unconnected input controller.f_d = 50.0 (fmpy zeroes it) | | |\n") in text
+            "not run: unconnected input controller.f_d = 50.0 (fmpy zeroes it) | | | |\n") in text
 
 
 def test_the_time_keeping_alone_moves_one_sample_of_surface_probe(runs):
@@ -414,12 +415,12 @@ def test_the_table_cells_are_written_from_the_reasons():
         "| `force-case1b` (single-rate) | fmpy | Jacobi, inputs 0.0 at the first step | not "
         "run: String parameter controller.payload_mode = 'uncompensated' (start "
         "'compensated') (fmpy cannot set strings); unconnected input controller.f_d = 50.0 "
-        "(fmpy zeroes it) | | |",
+        "(fmpy zeroes it) | | | |",
         "| `ider-2rpr` | fmpy | Jacobi, inputs 0.0 at the first step | fails (fmi2DoStep "
         "discard); so does our Jacobi with its conventions: WorkspaceError: pose x = [0.8] is "
-        "outside | | |",
+        "outside | | | |",
         "| `surface-probe` | ecospy | Jacobi, recorded outputs refreshed | not run: ecospy is "
-        "not installed | | |"]
+        "not installed | | | |"]
     # the notes say every reason in full; a row not compared leaves its scenario's out
     assert notes(rows[0]).startswith("not run: String parameter controller.payload_mode = "
                                      "'uncompensated' (start 'compensated'): fmpy's ")
@@ -438,6 +439,19 @@ def test_the_table_cells_are_written_from_the_reasons():
         "scenario) stepped at the base step 0.0002 s, as SSP 1.0 can express; ours fails at "
         "t = 0.4002 s (component 'arm' failed in fmi2DoStep); every tool compared up to "
         "t = 0.4 s; how far the two algorithms of ours differ")
+    # a row whose physics differs is compared, and says so in its cells and notes
+    differs = {"scenario": "flexlink-pc", "tool": "ecospy", "status": "differs",
+               "step": 1e-3, "stop": 1.0, "max_relative_difference": 1.91,
+               "worst_variable": "plant.theta_dot", "state_outputs": 1.91,
+               "with_tool_conventions": 0.0, "vs_gauss_seidel": 0.5, "reasons": [
+                   Reason("state-outputs-differ", {"variable": "plant.theta_dot",
+                                                   "relative": 1.91})]}
+    assert markdown_table([differs]).splitlines()[2] == (
+        "| `flexlink-pc` | ecospy | Jacobi, recorded outputs refreshed | 1.91 "
+        "(plant.theta_dot) | 1.91 (DIFFERS) | 0 | 0.5 |")
+    assert notes(differs) == ("step 0.001 s, stop 1 s; the physics differs: state output "
+                              "plant.theta_dot differs by 1.91 relative from our master's "
+                              "run of the tool's algorithm")
     # the cause is what the FMU logged, without its frame and context
     assert fmu_cause(rows[1]["reasons"][1].detail["log"]) == rows[1]["reasons"][1].detail["cause"]
 
