@@ -78,7 +78,7 @@ What this class guarantees, whatever the FMI version:
   failure with it: rolling back to a state saved before a failed step is the one way to
   undo a failure. The serialized form is a one-line JSON header (format, FMI version,
   model identifier and a digest of the variables) and the pickle; a state from another
-  FMU, another build of different variables, or bytes that are no state are refused at
+  FMU, another build, or bytes that are no state are refused at
   the set with a logged error (a failure of the instance, like any refused call). Only
   deserialize states you serialized: the payload is a pickle.
 
@@ -115,6 +115,11 @@ class SavedState:
     def __init__(self, identity: Optional[dict], payload: bytes, error: Optional[str] = None):
         self.identity, self.payload, self.error = identity, payload, error
 
+
+#: The build this module belongs to: the package an FMU build bundles its sources in
+#: (``mcosim_<tag>``, see orchestrator/build/fmu_staging.py), ``source`` when imported
+#: from the source tree. A saved state names its classes by this package.
+BUILD = __name__.split(".")[0] if __name__.startswith("mcosim_") else "source"
 
 #: The first bytes of a serialized state, and its format version.
 STATE_MAGIC = b"manipulator-cosim FMU state\n"
@@ -631,14 +636,16 @@ class CosimBlock:
 
     def _identity(self) -> dict:
         """What a state must match to be set on this instance: the format, the FMI
-        version, the model identifier and a digest of every variable (value reference,
-        name, type, causality)."""
+        version, the model identifier, the build (:data:`BUILD`: a state holds objects of
+        the build's own classes) and a digest of every variable (value reference, name,
+        type, causality)."""
         if self._state_identity is None:
             variables = [(reference, var.name, type(var).__name__, str(var.causality))
                          for reference, var in self.vars.items()]
             digest = hashlib.sha256(repr(variables).encode()).hexdigest()
             self._state_identity = {"format": STATE_FORMAT, "fmi": self.FMI,
-                                    "model": type(self).__name__, "variables": digest}
+                                    "model": type(self).__name__, "build": BUILD,
+                                    "variables": digest}
         return self._state_identity
 
     def _get_fmu_state(self) -> SavedState:

@@ -2,22 +2,23 @@
 
 Each FMU in :data:`fmus.FMU_SCRIPTS` is built from its script with ``components/`` and the
 shared FMU modules (every module of ``fmus/`` that is not an FMU script: the slave bases
-and the port declarations shared by several FMUs) bundled into the FMU's resources:
+and the port declarations shared by several FMUs) bundled into the FMU's resources as a
+package unique to the build (:mod:`orchestrator.build.fmu_staging`: ``mcosim_<tag>``, so
+that an FMU imports only its own code, whatever else the process has loaded):
 
-* FMI 2.0: ``pythonfmu build -f fmus/<script> components <staged fmus package>
-  --no-external-tool``;
-* FMI 3.0: the same with ``pythonfmu3``, from a generated script that makes the FMI 3.0
-  class of the script's FMU (:func:`fmus.slave3.fmi3_variant`); the script itself is
-  bundled next to it as a top-level module.
+* FMI 2.0: ``pythonfmu build -f <slave module> <package> --no-external-tool
+  --handle-state --serialize-state``;
+* FMI 3.0: the same with ``pythonfmu3``, the slave module defining the FMI 3.0 class of
+  the script's FMU (:func:`fmus.slave3.fmi3_variant`).
 
 The FMUs get the loader of :mod:`orchestrator.build.host_loader` (where a C compiler is at
 hand), so that non-Python hosts can load them without a special environment.
 
 A content hash of everything that goes into an FMU (the script, the shared modules, every
-file of ``components/``, the FMI version, the version of the library that builds it and
-the loader with the libpython it names)
-is stored next to it; an FMU whose hash matches is not rebuilt. FMI 3.0 FMUs go to the
-subfolder ``fmi3`` of the FMI 2.0 folder. Building needs no network.
+file of ``components/``, the FMI version, the version of the library that builds it, the
+staging and the loader with the libpython it names) is stored next to it; an FMU whose
+hash matches is not rebuilt. FMI 3.0 FMUs go to the subfolder ``fmi3`` of the FMI 2.0
+folder. Building needs no network.
 """
 from __future__ import annotations
 
@@ -38,7 +39,7 @@ import fmus
 
 from ..core.errors import BuildError, unknown_name
 from ..core.system import fmu_file
-from . import host_loader
+from . import fmu_staging, host_loader
 
 FMUS_DIR = Path(fmus.__file__).resolve().parent
 COMPONENTS_DIR = Path(components.__file__).resolve().parent
@@ -50,10 +51,10 @@ BUILDERS = {2: ("pythonfmu", pythonfmu.__version__), 3: ("pythonfmu3", pythonfmu
 BUILD_OPTIONS = ("--no-external-tool", "--handle-state", "--serialize-state")
 
 
-def shared_modules() -> list:
-    """The modules of ``fmus/`` bundled into every FMU (all but the FMU scripts)."""
+def shared_modules(fmus_dir: Path = FMUS_DIR) -> list:
+    """The modules of ``fmus_dir`` bundled into every FMU (all but the FMU scripts)."""
     scripts = set(fmus.FMU_SCRIPTS.values()) | {"__init__.py"}
-    return sorted(p for p in FMUS_DIR.glob("*.py") if p.name not in scripts)
+    return sorted(p for p in Path(fmus_dir).glob("*.py") if p.name not in scripts)
 
 
 def check_fmi_version(fmi_version) -> int:
@@ -94,20 +95,31 @@ def _script(identifier: str) -> Path:
                          f"{', '.join(identifiers())}") from None
 
 
-def source_hash(identifier: str, fmi_version: int = 2) -> str:
-    """SHA-256 of every source that goes into the FMU ``identifier`` of ``fmi_version``."""
+def content_hash(script: Path, fmi_version: int = 2, sources: Optional[Path] = None) -> str:
+    """SHA-256 of everything staged into the FMU of ``script`` (see the module docstring):
+    the script, the shared modules and ``components/`` of ``sources`` (default: the
+    package's), the FMI version, the building library and its options, the staging."""
     library, version = BUILDERS[check_fmi_version(fmi_version)]
+    root = Path(sources) if sources is not None else FMUS_DIR.parent
     digest = hashlib.sha256(f"FMI {fmi_version}, {library} {version}, "
                             f"{' '.join(BUILD_OPTIONS)}\n".encode())
-    if fmi_version == 3:
-        digest.update(FMI3_SCRIPT.encode() + b"\0")  # the generated script's template
+    digest.update(Path(fmu_staging.__file__).read_bytes() + b"\0")
+    files = [Path(script)] + shared_modules(root / "fmus")
+    files += sorted(p for p in (root / "components").rglob("*.py")
+                    if "__pycache__" not in p.parts)
+    for path in files:
+        name = path.relative_to(root) if path.is_relative_to(root) else path.name
+        digest.update(str(name).encode() + b"\0")
+        digest.update(path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def source_hash(identifier: str, fmi_version: int = 2) -> str:
+    """SHA-256 of every source that goes into the FMU ``identifier`` of ``fmi_version``:
+    :func:`content_hash` and the host loader."""
+    digest = hashlib.sha256(content_hash(_script(identifier), fmi_version).encode())
     if host_loader.loader_available():
         digest.update(host_loader.source_text(fmi_version) + host_loader.host_file_text().encode())
-    files = [_script(identifier)] + shared_modules()
-    files += sorted(p for p in COMPONENTS_DIR.rglob("*.py") if "__pycache__" not in p.parts)
-    for path in files:
-        digest.update(str(path.relative_to(FMUS_DIR.parent)).encode() + b"\0")
-        digest.update(path.read_bytes() + b"\0")
     return digest.hexdigest()
 
 
@@ -123,59 +135,29 @@ def is_current(identifier: str, out: Optional[Path] = None, fmi_version: int = 2
             and stamp.read_text().strip() == source_hash(identifier, fmi_version))
 
 
-FMI3_SCRIPT = '''"""FMI 3.0 build of fmus/{script} (generated by mcosim build --fmi-version 3)."""
-from {module} import {name} as Fmi2Definition
-from fmus.slave3 import Fmi3Slave, fmi3_variant
-
-Fmi3Definition = fmi3_variant(Fmi2Definition)
-
-
-class {name}(Fmi3Definition, Fmi3Slave):
-    """FMI 3.0 FMU {name}: the class of fmus/{script} over the FMI 3.0 adapter."""
-'''
-
-
-def _slave_class_name(script: Path) -> str:
-    """The name of the class a script defines over :class:`fmus.slave.CosimSlave`."""
-    for line in script.read_text().splitlines():
-        if line.startswith("class ") and "(CosimSlave)" in line:
-            return line[len("class "):line.index("(")]
-    raise BuildError(f"{script} defines no class over CosimSlave, which FMI 3.0 builds need")
-
-
-def build_script(script: Path, out: Path, fmi_version: int = 2) -> Path:
+def build_script(script: Path, out: Path, fmi_version: int = 2,
+                 sources: Optional[Path] = None) -> Path:
     """Build the FMU defined by the slave ``script`` into ``out``; returns its path.
 
     The script may subclass :class:`fmus.slave.CosimSlave`: ``components/`` and the shared
-    FMU modules are bundled with it. The FMU is named after the slave class (the model
-    identifier) and replaces an older file atomically.
+    FMU modules of ``sources`` (a folder holding both packages; default: the package's)
+    are bundled with it under the build's own package name
+    (:mod:`orchestrator.build.fmu_staging`). The FMU is named after the slave class (the
+    model identifier) and replaces an older file atomically.
     """
     out, script = Path(out), Path(script)
     fmi_version = check_fmi_version(fmi_version)
+    root = Path(sources) if sources is not None else FMUS_DIR.parent
+    tag = content_hash(script, fmi_version, sources)[:fmu_staging.TAG_LENGTH]
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="mcosim-build-") as temp:
-        staging = Path(temp) / "fmus"
-        staging.mkdir()
-        # The FMU gets the shared modules as package ``fmus`` but none of the other scripts.
-        (staging / "__init__.py").write_text('"""Shared FMU modules bundled into an FMU."""\n')
-        for module in shared_modules():
-            shutil.copy2(module, staging / module.name)
-        project = [str(COMPONENTS_DIR), str(staging)]
-        if fmi_version == 3:
-            # The script goes in as a top-level module, as in the FMI 2.0 build (a host
-            # that loads several of our FMUs imports the shared package ``fmus`` once, from
-            # the first FMU: it must not have to hold another FMU's script).
-            generated = Path(temp) / f"{script.stem}_fmi3.py"
-            generated.write_text(FMI3_SCRIPT.format(script=script.name, module=script.stem,
-                                                    name=_slave_class_name(script)))
-            project.append(str(script))
-            script = generated
+        staging = Path(temp) / "stage"
+        slave = fmu_staging.stage(script, root / "components", shared_modules(root / "fmus"),
+                                  staging, tag, fmi_version)
         dest = Path(temp) / "out"
-        command = [sys.executable, "-m", BUILDERS[fmi_version][0], "build", "-f", str(script),
-                   "-d", str(dest), *BUILD_OPTIONS] + project
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-            [str(FMUS_DIR.parent)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
-        result = subprocess.run(command, capture_output=True, text=True, env=env)
+        command = [sys.executable, "-m", BUILDERS[fmi_version][0], "build", "-f", str(slave),
+                   "-d", str(dest), *BUILD_OPTIONS, str(staging / fmu_staging.package_name(tag))]
+        result = subprocess.run(command, capture_output=True, text=True, cwd=temp)
         built = sorted(dest.glob("*.fmu")) if dest.is_dir() else []
         if result.returncode != 0 or len(built) != 1:
             raise BuildError(f"building an FMU from {script} failed:\n"

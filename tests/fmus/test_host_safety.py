@@ -1,5 +1,6 @@
-"""What a host sees when an FMU cannot import what it needs: fmi2Instantiate returns NULL
-with a logged reason, and the host process carries on (no crash)."""
+"""What a host sees when an FMU cannot import what it needs (here numpy, as where the host's
+Python lacks the package's dependencies): fmi2Instantiate returns NULL with a logged
+reason, and the host process carries on (no crash)."""
 import subprocess
 import sys
 import textwrap
@@ -14,17 +15,17 @@ HOST = textwrap.dedent('''
     class Missing(importlib.abc.MetaPathFinder):
         """As if the package's dependencies were not installed where the host looks."""
         def find_spec(self, name, path=None, target=None):
-            if name.split(".")[0] in ("components", "fmus"):
+            if name.split(".")[0] == "numpy":
                 raise ModuleNotFoundError(f"No module named {name!r}")
             return None
 
-    sys.meta_path.insert(0, Missing())
-    for name in [m for m in sys.modules if m.split(".")[0] in ("components", "fmus")]:
-        del sys.modules[name]
     path = sys.argv[1]
     md = fmpy.read_model_description(path)
     folder = tempfile.mkdtemp()
     fmpy.extract(path, folder)
+    sys.meta_path.insert(0, Missing())  # fmpy has what it needs; the FMU finds no numpy
+    for name in [m for m in sys.modules if m.split(".")[0] == "numpy"]:
+        del sys.modules[name]
     slave = FMU2Slave(guid=md.guid, unzipDirectory=folder,
                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName="host")
     messages = []
@@ -51,5 +52,5 @@ def test_missing_dependencies_give_a_null_instance_and_a_logged_reason(fmu_paths
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert "NULL: Failed to instantiate model" in result.stdout
-    assert "ModuleNotFoundError" in result.stdout and "components" in result.stdout
+    assert "ModuleNotFoundError" in result.stdout and "numpy" in result.stdout
     assert "HOST STILL RUNNING" in result.stdout
