@@ -190,7 +190,8 @@ def _without_fmu_resources() -> Iterator[None]:
     """``sys.path`` without the resource folders that pythonfmu put in front of it when
     this process instantiated FMUs (a folder holding ``slavemodule.txt``). Worker
     processes start with their parent's ``sys.path``; with such a folder first they would
-    import the FMU's bundled ``fmus`` package instead of this one."""
+    import the copy of ``pythonfmu`` every pythonfmu FMU bundles (without its build
+    resources) instead of the installed one."""
     saved = list(sys.path)
     sys.path[:] = [p for p in saved if not (Path(p or ".") / "slavemodule.txt").is_file()]
     try:
