@@ -15,11 +15,13 @@ delegate to a component of ``components/``:
     hold over the communication step): the inputs set last before the step call. A block
     whose ``advance`` commits the sample ``compute_outputs`` evaluated (a sampled
     controller, the PO/PC) sets :attr:`CosimBlock.commits_sample`, and the step
-    evaluates that sample from the inputs set last if no get did since;
+    evaluates that sample from the inputs set last if no get did since; a block whose
+    outputs depend on its inputs and parameters alone sets :attr:`CosimBlock.memoryless`,
+    and a step after a get evaluates nothing;
 ``stepped()``
-    optional: called at the end of a step, after the outputs were evaluated for the new
-    time, to keep what that evaluation found (a Newton guess); ``compute_outputs`` itself
-    changes no state.
+    optional: called at the end of a step (after the outputs were evaluated for the new
+    time, where they are), to keep what the last evaluation found (a Newton guess);
+    ``compute_outputs`` itself changes no state.
 
 What this class guarantees, whatever the FMI version:
 
@@ -167,6 +169,9 @@ class CosimBlock:
     #: True for a block whose ``advance`` commits the sample ``compute_outputs``
     #: evaluated: the step evaluates it first if an input changed since the last get.
     commits_sample = False
+    #: True for a block whose outputs are a function of its inputs and parameters alone
+    #: (no state, no time): a step after a get changes none of them and evaluates nothing.
+    memoryless = False
     #: FMI call names used in messages; the adapters set their version's.
     FMI = "fmi"
     GET_REAL, SET_REAL = "GetReal", "SetReal"
@@ -615,8 +620,9 @@ class CosimBlock:
             self.advance(current_time, step_size)
             self.time = current_time + step_size
             self._time_known = True
-            self._evaluate_outputs()
-            self._outputs_stale = False
+            if not (self.memoryless and not self._outputs_stale):
+                self._evaluate_outputs()  # else still those of the inputs set last
+                self._outputs_stale = False
             self.stepped()
         return self._guarded(call, step)
 

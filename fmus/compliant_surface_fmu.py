@@ -13,6 +13,7 @@ class CompliantSurface(CosimSlave):
 
     description = ("Unilateral compliant plane: contact force f = k n n^T (x - x_o) (+ normal "
                    "damping) while the point penetrates, exactly zero otherwise")
+    memoryless = True  # outputs from the inputs and parameters alone
 
     def declare_ports(self):
         self.parameter("k", 1.0e5, "N/m", "Surface stiffness k", minimum=0.0)

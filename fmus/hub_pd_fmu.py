@@ -14,6 +14,7 @@ class HubPDController(CosimSlave):
     """PD on the hub angle error, torque at the hub (collocated)."""
 
     description = "Collocated hub PD controller tau = Kp (x_d/L - theta) + Kd (v_d/L - theta_dot)"
+    memoryless = True  # outputs from the inputs and parameters alone
 
     def declare_ports(self):
         self.parameter("Kp", 35.814, "N.m/rad", "Proportional gain on the hub angle error",

@@ -39,6 +39,7 @@ class SingularityRobustID(CosimSlave):
 
     description = ("Singularity-robust inverse dynamics (Ider): actuator forces along a task "
                    "motion through a drive singularity, jerk-level modified equation in a band")
+    memoryless = True  # outputs from the inputs and parameters alone
 
     def declare_ports(self):
         declare_mechanism_parameters(self)

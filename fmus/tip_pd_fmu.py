@@ -13,6 +13,7 @@ class TipPDController(CosimSlave):
     """PD on the tip position error, torque at the hub."""
 
     description = "Tip PD controller tau = Kp (x_d - y) + Kd (v_d - v_e)"
+    memoryless = True  # outputs from the inputs and parameters alone
 
     def declare_ports(self):
         self.parameter("Kp", 30.0, "N", "Proportional gain (N m per m of tip error)",
