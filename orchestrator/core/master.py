@@ -442,13 +442,11 @@ class Master:
         direct feedthrough); their gets write straight into y. The others step on old
         values and keep their outputs until they publish. ``_in_place``: the components
         whose inputs come from consecutive entries of y; their sets read y itself (no
-        gather). Not with manipulators, which change the inputs they deliver, nor with
-        observers of the inputs, which must see the inputs set last before each step.
+        gather). Not with manipulators, which change the inputs they deliver.
         """
         jacobi = self.system.algorithm == "jacobi"
         self._at_once = {n for n in self.names if not jacobi and n not in self.state_output}
-        inspected = self.manipulators or hooks(self.observers, Observer, "before_step")
-        self._in_place = {n for n in self.names if not inspected
+        self._in_place = {n for n in self.names if not self.manipulators
                           and n not in self._linear and self._sources[n].size > 0
                           and bool(np.all(np.diff(self._sources[n]) == 1))}
 
@@ -610,29 +608,27 @@ class Master:
                     continue
                 # A feedthrough component steps from its sample on the inputs of that
                 # sample (set last: when it was taken, or by the refresh pass), then takes
-                # the next sample: the inputs from the current outputs, its outputs read
-                # back. The hooks see (and the manipulators change) the inputs the step
-                # uses.
+                # the next sample: the inputs from the current outputs (the hooks see them,
+                # the manipulators change them), its outputs read back.
                 if held:
                     self._publish(held, y)
-                if before:
-                    for hook in before:
-                        hook(n, k + offset, inp.values, out.values)
-                    if manipulate:
-                        instance.set_reals(inp)
                 instance.do_step(t0 + (k + offset) * h if time_rule is None
                                  else time_rule(k + offset), macro_step)
                 if src is not None:
                     y.take(src, out=inp.values, mode="clip")
+                for hook in before:
+                    hook(n, k + offset, inp.values, out.values)
                 instance.set_reals(inp)
                 instance.get_reals(out)  # its buffer is y[where]
                 if loop is not None:
                     loop.solve(y, t0 + (k + 1) * h)
             self._publish(held, y)
-            for instance, inp, out, src, where, m, phase, *_ in refresh:
+            for instance, inp, out, src, where, m, phase, offset, *_, n in refresh:
                 if (k + phase) % m == 0:
                     if src is not None:
                         y.take(src, out=inp.values, mode="clip")
+                    for hook in manipulate:  # the inputs the next step uses
+                        hook(n, k + offset, inp.values, out.values)
                     instance.set_reals(inp)
                     y[where] = instance.get_reals(out)
             if zeros is not None and (y.dot(zeros) if checked is None

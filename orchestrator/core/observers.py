@@ -33,8 +33,10 @@ class Observer:
 
     def before_step(self, component: str, k: int, inputs: np.ndarray,
                     outputs: np.ndarray) -> None:
-        """Component ``component`` is about to step at base step ``k``: its ``inputs``
-        (after the manipulators) and the ``outputs`` it published last."""
+        """Component ``component`` is given its inputs at base step ``k``: its ``inputs``
+        (after the manipulators) and the ``outputs`` it published last. A state-output
+        component is about to step on them; a feedthrough component (Gauss-Seidel) has
+        stepped and takes its sample at ``t_{k+1}`` with them (its next step uses them)."""
 
     def end_step(self, k: int, y: np.ndarray) -> None:
         """Base step ``k`` is done: ``y`` holds every output at ``t_{k+1}``."""
@@ -55,7 +57,8 @@ class Manipulator:
     def manipulate_inputs(self, component: str, k: int, inputs: np.ndarray,
                           outputs: np.ndarray) -> None:
         """Change ``inputs`` (in place) before ``component`` sets them at base step ``k``;
-        ``outputs`` are what it published last (read only)."""
+        ``outputs`` are what it published last (read only). Called at every delivery of
+        inputs, the Gauss-Seidel refresh pass included."""
 
 
 def overrides(extension, base: type, hook: str) -> bool:

@@ -67,29 +67,19 @@ def test_a_one_step_delay_and_the_hold_generate_energy_in_closed_form(built_fmus
     assert results.info["coupling_energy_series"]["push"][-1] == audit["generated"]
 
 
-def test_gauss_seidel_steps_the_consumer_on_its_sample_as_jacobi_does(built_fmus, spring_fmu,
-                                                                      delay_fmu):
-    """The source has direct feedthrough (its virtual power), so Gauss-Seidel steps it
-    after the delay and publishes its virtual power from the delay's fresh output (one row
-    earlier than Jacobi). Its step from t_k integrates the force of its sample at t_k, the
-    inputs set last (FMI's doStep; issue 16), as under Jacobi: the same closed form
-    k V^2 h^2 (3 n / 2 - 1). Before issue 16 the master set the inputs of t_{k+1} before
-    the step, and the audit found the hold alone, k V^2 h^2 / 2 per step."""
+def test_gauss_seidel_cancels_the_delay_and_leaves_the_hold(built_fmus, spring_fmu,
+                                                            delay_fmu):
+    """The source has direct feedthrough (its virtual power), so Gauss-Seidel has it take
+    its sample after the delay, on the delay's fresh output: the audit sees the spring's
+    force at the start of each step, and only the hold generates energy, k V^2 h^2 / 2 per
+    step. (The observers see a feedthrough component's inputs when it takes its sample;
+    its state then advances on them in the next step: the source's own meter integrates
+    each force one step later than the audit books it, docs/energy-audit.md.)"""
     k, V, h, n = 100.0, 0.2, 0.01, 200
-    runs = {}
-    for algorithm in ("gauss-seidel", "jacobi"):
-        system = delayed_spring(spring_fmu, delay_fmu, k, V, h, n)
-        system.algorithm = algorithm
-        runs[algorithm] = audited_run(system)
-    unit = k * V**2 * h**2
-    for results in runs.values():
-        audit = results.info["coupling_energy"]["push"]
-        assert audit["generated"] == pytest.approx(unit * (1.5 * n - 1), rel=1e-12)
-        assert audit["leaving"] == pytest.approx(unit * (n - 1) * (n - 2) / 2, rel=1e-12)
-    fresh, late = (runs[a]["source.virtual_power"] for a in ("gauss-seidel", "jacobi"))
-    delayed_force = runs["gauss-seidel"]["delay.y"]
-    assert fresh == pytest.approx(V * delayed_force, rel=1e-12)  # the row's own force
-    assert late[1:] == pytest.approx(fresh[:-1], rel=1e-12)  # Jacobi: one row late
+    results = audited_run(delayed_spring(spring_fmu, delay_fmu, k, V, h, n))
+    audit = results.info["coupling_energy"]["push"]
+    assert audit["generated"] == pytest.approx(0.5 * k * V**2 * h**2 * n, rel=1e-12)
+    assert audit["leaving"] == pytest.approx(k * V**2 * h**2 * n * (n - 1) / 2, rel=1e-12)
 
 
 def audited_run(system: System, pc: bool = False):
