@@ -134,3 +134,41 @@ def c_fmu(tmp_path_factory):
         return fmu
 
     return build
+
+
+# ---------------------------------------------------------------------- fuzzing summary
+def fuzz_summary_lines(counts) -> list:
+    """The fuzzing summary (tests/fmus/test_fuzz.py): examples (inputs tried) per FMU build
+    and in total; ``counts``: label -> the counts one test recorded."""
+    if not counts:
+        return []
+    keys = ("examples", "refused", "clean", "steps", "calls")
+    total = {key: sum(c.get(key, 0) for c in counts.values()) for key in keys}
+    failed = [label for label, c in counts.items() if not c.get("passed")]
+    verdict = f"FAILED on {', '.join(failed)}" if failed else \
+        "all survived (no crash, no fmi2Fatal, no hang, no unnamed error, no non-finite " \
+        "output with status OK)"
+    lines = [f"{total['examples']} examples (inputs tried) on {len(counts)} FMU builds, "
+             f"{total['calls']} FMI calls, {total['steps']} steps: {total['refused']} "
+             f"refused with an error, {total['clean']} ran without error; {verdict}"]
+    for label, c in counts.items():
+        lines.append(f"  {label}: {c.get('examples', 0)} examples, {c.get('refused', 0)} "
+                     f"refused, {c.get('clean', 0)} clean, {c.get('steps', 0)} steps"
+                     + ("" if c.get("passed") else " (FAILED)"))
+    return lines
+
+
+def pytest_terminal_summary(terminalreporter):
+    """The section "FMU fuzzing", from the ``fmu_fuzz`` property of the fuzz tests' reports
+    (which xdist sends from its workers)."""
+    counts = {}
+    for reports in terminalreporter.stats.values():
+        for report in reports:
+            for name, value in getattr(report, "user_properties", ()):
+                if name == "fmu_fuzz":
+                    counts[value["label"]] = value
+    lines = fuzz_summary_lines(counts)
+    if lines:
+        terminalreporter.section("FMU fuzzing", sep="-")
+        for line in lines:
+            terminalreporter.write_line(line)

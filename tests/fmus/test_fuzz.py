@@ -23,8 +23,9 @@ The first fuzzing found 12 violations (errors naming no variable, non-finite out
 with status OK, unbounded sub-stepping, outputs left half-written after a failure); they
 are fixed, and :data:`FORMER_FINDINGS` replays each reproduction strictly.
 
-pytest's terminal summary gets a section "FMU fuzzing": examples (inputs tried) per FMU
-and in total, how many were refused with an error.
+pytest's terminal summary gets a section "FMU fuzzing" (tests/conftest.py, from the
+reports' ``fmu_fuzz`` properties, so also from xdist workers): examples (inputs tried)
+per FMU and in total, how many were refused with an error.
 ``FUZZ_EXAMPLES=<n>`` changes the examples per FMU and FMI version (default 30);
 ``FUZZ_SEED=<n>`` draws other examples than the default (derandomised, reproducible) ones.
 """
@@ -83,46 +84,6 @@ def extracted(fmu_paths, fmu3_paths, tmp_path_factory):
 
     yield directory
     shutil.rmtree(root, ignore_errors=True)
-
-
-def summary_lines() -> List[str]:
-    """The fuzzing summary: examples (inputs tried) per FMU and in total."""
-    if not _COUNTS:
-        return []
-    total = {key: sum(c[key] for c in _COUNTS.values())
-             for key in ("examples", "refused", "clean", "steps", "calls")}
-    failed = [identifier for identifier, c in _COUNTS.items() if not c["passed"]]
-    verdict = f"FAILED on {', '.join(failed)}" if failed else \
-        "all survived (no crash, no fmi2Fatal, no hang, no unnamed error, no non-finite " \
-        "output with status OK)"
-    lines = [f"{total['examples']} examples (inputs tried) on {len(_COUNTS)} FMU builds, "
-             f"{total['calls']} FMI calls, {total['steps']} steps: {total['refused']} "
-             f"refused with an error, {total['clean']} ran without error; {verdict}"]
-    for identifier, c in _COUNTS.items():
-        lines.append(f"  {identifier}: {c['examples']} examples, {c['refused']} refused, "
-                     f"{c['clean']} clean, {c['steps']} steps"
-                     + ("" if c["passed"] else " (FAILED)"))
-    return lines
-
-
-class _SummaryPlugin:
-    """Writes :func:`summary_lines` into pytest's terminal summary."""
-
-    def pytest_terminal_summary(self, terminalreporter):
-        lines = summary_lines()
-        if lines:
-            terminalreporter.section("FMU fuzzing", sep="-")
-            for line in lines:
-                terminalreporter.write_line(line)
-
-
-@pytest.fixture(scope="module", autouse=True)
-def summary(request):
-    """Report how many examples were tried (docs/reliability.md's "inputs tried, all survived")."""
-    manager = request.config.pluginmanager
-    if not manager.has_plugin("fmu-fuzz-summary"):
-        manager.register(_SummaryPlugin(), "fmu-fuzz-summary")
-    yield
 
 
 # ---------------------------------------------------------------------- property
@@ -281,8 +242,10 @@ def _label(identifier: str, fmi_version: int) -> str:
     return identifier if fmi_version == 2 else f"{identifier} (FMI 3.0)"
 
 
-def fuzz_fmu(identifier, path, directory, open_fmu, examples, fmi_version) -> None:
-    """Hypothesis over :func:`scenarios` of one FMU, counted in the summary."""
+def fuzz_fmu(identifier, path, directory, open_fmu, examples, fmi_version,
+             record_property) -> None:
+    """Hypothesis over :func:`scenarios` of one FMU, counted in the summary (the counts go
+    to the test report's ``fmu_fuzz`` property: tests/conftest.py writes the section)."""
     spec = FuzzSpec.read(identifier, path)
 
     @settings(max_examples=examples, deadline=None, database=None,
@@ -297,21 +260,25 @@ def fuzz_fmu(identifier, path, directory, open_fmu, examples, fmi_version) -> No
         fuzz = seed(int(SEED))(fuzz)
     label = _label(identifier, fmi_version)
     _COUNTS[label]["passed"] = 0
-    fuzz()
-    _COUNTS[label]["passed"] = 1
+    try:
+        fuzz()
+        _COUNTS[label]["passed"] = 1
+    finally:
+        record_property("fmu_fuzz", {"label": label, **_COUNTS[label]})
 
 
 @pytest.mark.parametrize("identifier", identifiers())
-def test_fuzz_fmu(identifier, fmu_paths, extracted, open_fmu):
+def test_fuzz_fmu(identifier, fmu_paths, extracted, open_fmu, record_property):
     """The property on the FMI 2.0 build."""
-    fuzz_fmu(identifier, fmu_paths[identifier], extracted(identifier), open_fmu, EXAMPLES, 2)
+    fuzz_fmu(identifier, fmu_paths[identifier], extracted(identifier), open_fmu, EXAMPLES, 2,
+             record_property)
 
 
 @pytest.mark.parametrize("identifier", identifiers())
-def test_fuzz_fmi3_build(identifier, fmu3_paths, extracted, open_fmu3):
+def test_fuzz_fmi3_build(identifier, fmu3_paths, extracted, open_fmu3, record_property):
     """The same property on the FMI 3.0 build."""
     fuzz_fmu(identifier, fmu3_paths[identifier], extracted(identifier, 3), open_fmu3,
-             EXAMPLES, 3)
+             EXAMPLES, 3, record_property)
 
 
 # ---------------------------------------------------------------------- findings, pinned
