@@ -18,9 +18,20 @@ pushes back on the manipulator with ``-f``, as in the paper's task-space model
 into the surface.
 """
 
+from typing import NamedTuple
+
 import numpy as np
 
 from components.checks import finite_vector, real_number, unit_vector
+
+
+class Contact(NamedTuple):
+    """Everything the surface gives at one instant (see :meth:`CompliantSurface.contact`)."""
+
+    force: np.ndarray     #: f [N] on the surface, shape (3,)
+    penetration: float    #: delta = n . (x - x_o) [m], positive in contact
+    power: float          #: f . v [W] into the surface
+    stored_energy: float  #: k delta^2 / 2 [J] in contact, else 0
 
 
 class CompliantSurface:
@@ -80,12 +91,21 @@ class CompliantSurface:
         """
         delta = self.penetration(x)
         delta_dot = 0.0 if v is None else float(self.normal @ finite_vector(v, "velocity v", 3))
+        return self._force(delta, delta_dot)
+
+    def _force(self, delta, delta_dot):
+        """``n max(0, k delta + c delta_dot)`` for ``delta > 0``, else zero (see
+        :meth:`contact_force`)."""
         if delta <= 0.0:
             return np.zeros(3)
         magnitude = self.stiffness * delta + self.damping * delta_dot
         if magnitude <= 0.0:
             return np.zeros(3)
         return magnitude * self.normal
+
+    def _energy(self, delta):
+        """``k delta^2 / 2`` for ``delta > 0``, else 0 (see :meth:`stored_energy`)."""
+        return 0.5 * self.stiffness * delta**2 if delta > 0.0 else 0.0
 
     def contact_power(self, x, v):
         """Power ``P = f . v`` [W] delivered into the surface.
@@ -109,5 +129,25 @@ class CompliantSurface:
         x : sequence of 3 floats
             Position of the contact point [m].
         """
-        delta = self.penetration(x)
-        return 0.5 * self.stiffness * delta**2 if delta > 0.0 else 0.0
+        return self._energy(self.penetration(x))
+
+    def contact(self, x, v):
+        """Force, penetration, power and stored energy at one instant, the inputs checked
+        and the deformation computed once (what :meth:`contact_force`,
+        :meth:`penetration`, :meth:`contact_power` and :meth:`stored_energy` give, alike
+        to the last bit).
+
+        Parameters
+        ----------
+        x, v : sequences of 3 floats
+            Position [m] and velocity [m/s] of the contact point.
+
+        Returns
+        -------
+        Contact
+        """
+        x = finite_vector(x, "position x", 3)
+        v = finite_vector(v, "velocity v", 3)
+        delta = float(self.normal @ (x - self.rest_point))
+        force = self._force(delta, float(self.normal @ v))
+        return Contact(force, delta, float(force @ v), self._energy(delta))

@@ -40,12 +40,9 @@ class CompliantSurface(CosimSlave):
                                   self.v["damping"])
 
     def compute_outputs(self):
-        x = self.finite_input("x", 3)
-        v = self.finite_input("v", 3)
-        force = self.model.contact_force(x, v)
-        penetration = self.model.penetration(x)
-        self.set_vector("f", force)
-        self.v["penetration"] = penetration
-        self.v["in_contact"] = 1.0 if penetration > 0.0 else 0.0
-        self.v["power"] = self.model.contact_power(x, v)
-        self.v["stored_energy"] = self.model.stored_energy(x)
+        contact = self.model.contact(self.finite_input("x", 3), self.finite_input("v", 3))
+        self.set_vector("f", contact.force)
+        self.v["penetration"] = contact.penetration
+        self.v["in_contact"] = 1.0 if contact.penetration > 0.0 else 0.0
+        self.v["power"] = contact.power
+        self.v["stored_energy"] = contact.stored_energy

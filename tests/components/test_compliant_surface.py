@@ -201,3 +201,18 @@ def test_damped_in_out_cycle_dissipates_energy(duration):
     assert np.any(penetrating & clipped)
     assert surface.stored_energy(x[0]) == 0.0 and surface.stored_energy(x[-1]) == 0.0
     assert dissipated > 0.0
+
+
+def test_contact_gives_what_the_four_methods_give_bit_for_bit():
+    """The FMU's one-pass evaluation against the methods one by one, in and out of contact,
+    approaching and leaving (the damping clipped), on a slanted plane."""
+    surface = CompliantSurface(7.5e4, [0.3, -0.4, 0.866], [0.1, 0.2, -0.3], damping=250.0)
+    rng = np.random.default_rng(16)
+    for _ in range(500):
+        x = np.array([0.1, 0.2, -0.3]) + rng.normal(scale=0.01, size=3)
+        v = rng.normal(scale=0.5, size=3)
+        contact = surface.contact(x, v)
+        assert np.array_equal(contact.force, surface.contact_force(x, v))
+        assert contact.penetration == surface.penetration(x)
+        assert contact.power == surface.contact_power(x, v)
+        assert contact.stored_energy == surface.stored_energy(x)
