@@ -2,6 +2,7 @@
 folder left behind), keeps the results up to the failure and names the component, the
 call and the time. Damaged or unsafe archives are refused before anything is extracted."""
 import json
+import signal
 import subprocess
 import sys
 import tempfile
@@ -26,6 +27,21 @@ def plain_fmu(script: str, out: Path) -> Path:
                     str(HERE / "test_fmus" / script), "-d", str(out), "--no-external-tool"],
                    check=True, capture_output=True)
     return next(out.glob("*.fmu"))
+
+
+@pytest.fixture
+def sigint_delivered():
+    """SIGINT handled as Python does by default for the test, also where the test run
+    itself was started with SIGINT ignored (a shell without job control starts background
+    commands so): the Ctrl-C tests are about our handling, not the launcher's."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def sigint_default_in_child() -> None:
+    """``preexec_fn``: the child starts with SIGINT's default action, whatever ours is."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 @pytest.fixture
@@ -155,7 +171,8 @@ def test_damaged_and_foreign_files_are_refused(built_fmus, tmp_path):
 
 @pytest.mark.slow
 def test_ctrl_c_on_the_command_line_keeps_the_results_and_says_so(built_fmus, tmp_path,
-                                                                 leftovers):
+                                                                 leftovers,
+                                                                 sigint_delivered):
     """A real SIGINT to ``mcosim run`` in the middle of a long run: exit status 1, the
     message names the master, the call and the time, results.csv holds the rows up to
     there, summary.json says failed, and no temporary folder is left behind."""
@@ -168,7 +185,7 @@ def test_ctrl_c_on_the_command_line_keeps_the_results_and_says_so(built_fmus, tm
     mcosim = Path(sys.executable).parent / "mcosim"
     process = subprocess.Popen([str(mcosim), "run", "surface-probe", "--stop", "1000",
                                 "--out", str(out)], stdout=subprocess.DEVNULL,
-                               stderr=subprocess.PIPE)
+                               stderr=subprocess.PIPE, preexec_fn=sigint_default_in_child)
     try:
         seen, deadline = b"", time.monotonic() + 120
         # the progress bar's first update: the run is stepping (past its set-up)
@@ -191,7 +208,8 @@ def test_ctrl_c_on_the_command_line_keeps_the_results_and_says_so(built_fmus, tm
     assert len(rows) > 2  # header and the rows up to the interruption
 
 
-def test_the_first_ctrl_c_is_deferred_to_the_next_step_boundary_the_second_is_not():
+def test_the_first_ctrl_c_is_deferred_to_the_next_step_boundary_the_second_is_not(
+        sigint_delivered):
     import signal
 
     from orchestrator.core.interrupts import deferred_interrupt
@@ -206,7 +224,8 @@ def test_the_first_ctrl_c_is_deferred_to_the_next_step_boundary_the_second_is_no
 
 
 def test_an_fmu_failing_after_a_ctrl_c_is_reported_as_the_interruption(built_fmus,
-                                                                       probe_fmu):
+                                                                       probe_fmu,
+                                                                       sigint_delivered):
     """A second Ctrl-C lands wherever Python is, often inside an FMU, which then fails:
     the run is still reported as interrupted by the user, naming the component hit."""
     import signal
