@@ -19,7 +19,6 @@ pythonfmu's own.
 from __future__ import annotations
 
 import re
-import shutil
 from pathlib import Path
 from typing import Iterable
 
@@ -90,10 +89,7 @@ def rewrite_imports(text: str, package: str, source: str = "") -> str:
 
 def _copy_rewritten(source: Path, target: Path, package: str) -> None:
     target.parent.mkdir(parents=True, exist_ok=True)
-    if source.suffix == ".py":
-        target.write_text(rewrite_imports(source.read_text(), package, str(source)))
-    else:
-        shutil.copy2(source, target)
+    target.write_text(rewrite_imports(source.read_text(), package, str(source)))
 
 
 def slave_class_name(script: Path) -> str:
@@ -134,8 +130,8 @@ def stage(script: Path, components_dir: Path, shared_modules: Iterable[Path], fo
     root.mkdir(parents=True)
     (root / "__init__.py").write_text(f'"""The Python sources of one FMU build ({tag}), '
                                       f'imported under this name only."""\n')
-    for path in sorted(components_dir.rglob("*")):
-        if path.is_file() and "__pycache__" not in path.parts:
+    for path in sorted(components_dir.rglob("*.py")):  # not the C twins of components/native
+        if "__pycache__" not in path.parts:
             _copy_rewritten(path, root / "components" / path.relative_to(components_dir),
                             package)
     (root / "fmus").mkdir()

@@ -57,6 +57,18 @@ def cmd_build(args) -> int:
     ensure_fmus(out=out, force=args.force, fmi_version=version,
                 report=lambda name, built: print(f"{'built  ' if built else 'current'} "
                                                   f"{out / (name + '.fmu')}"))
+    if args.native:
+        from ..build.fmu_build import identifiers
+        from ..build.native_build import NATIVE, ensure_native
+        if version != 2:
+            raise ConfigurationError("build --native: the native FMUs are FMI 2.0 so far; "
+                                     "leave out --fmi-version 3")
+        native = out / "native"
+        ensure_native(out=native, force=args.force, python_dir=out,
+                      report=lambda name, built: print(f"{'built  ' if built else 'current'} "
+                                                        f"{native / (name + '.fmu')}"))
+        missing = [name for name in identifiers() if name not in NATIVE]
+        print(f"no native model yet: {', '.join(missing)}")
     return 0
 
 

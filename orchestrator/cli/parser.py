@@ -48,6 +48,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--fmi-version", choices=["2", "3"], default="2",
                    help="FMI version to build (default 2; 3 builds with pythonfmu3 into the "
                         "subfolder fmi3)")
+    p.add_argument("--native", action="store_true",
+                   help="also build the native C FMUs (FMI 2.0, no Python in the host) of the "
+                        "models that have one, into the subfolder native")
     p.set_defaults(func=commands.cmd_build)
     p = sub.add_parser("validate", help="validate FMUs: what would stop them running in our "
                                         "master, fmpy, fmutool -check, and our conventions "

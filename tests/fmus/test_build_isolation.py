@@ -6,8 +6,8 @@ contact force is doubled reported the single force when the installed package (o
 build) had been imported first. Now each build bundles its sources as the package
 ``mcosim_<tag>`` of its content hash (orchestrator/build/fmu_staging.py).
 
-Here two builds of ``CompliantSurface`` (today's code, and a copy whose ``contact_force``
-returns twice the force) and the installed package run in one process, in both orders,
+Here two builds of ``CompliantSurface`` (today's code, and a copy whose contact law gives
+twice the force) and the installed package run in one process, in both orders,
 each giving its own numbers; and the master runs the doubled build swapped into
 ``surface-probe``.
 """
@@ -31,14 +31,14 @@ from orchestrator.core.errors import BuildError
 X = (1.002, 0.0, 0.0)
 DOUBLING = textwrap.dedent("""
 
-    _single_contact_force = CompliantSurface.contact_force
+    _single_force = CompliantSurface._force
 
 
-    def _doubled_contact_force(self, x, v=None):
-        return 2.0 * _single_contact_force(self, x, v)
+    def _doubled_force(self, delta, delta_dot):
+        return 2.0 * _single_force(self, delta, delta_dot)
 
 
-    CompliantSurface.contact_force = _doubled_contact_force
+    CompliantSurface._force = _doubled_force
 """)
 
 

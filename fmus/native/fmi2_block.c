@@ -1,0 +1,513 @@
+/*
+ * FMI 2.0 co-simulation interface of a native manipulator-cosim FMU over block.h (the C
+ * counterpart of fmus/slave.py). The model's file defines MODEL, MODEL_VARIABLES,
+ * MODEL_VARIABLE_COUNT and MODEL_GUID (the last two generated from the Python build's
+ * model description).
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "block.h"
+
+extern const Model MODEL;
+extern const Variable MODEL_VARIABLES[];
+extern const size_t MODEL_VARIABLE_COUNT;
+extern const char MODEL_GUID[];
+
+enum Mode { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED };
+
+typedef struct {
+    Block block;
+    fmi2CallbackFunctions callbacks;
+    char *name;
+    enum Mode mode;
+    double time;
+    int time_known, stale, built;
+    char error[2048];
+} Instance;
+
+/* ------------------------------------------------------------------ block.h */
+int block_index(const Block *block, const char *name) {
+    for (size_t i = 0; i < block->count; i++)
+        if (strcmp(block->variables[i].name, name) == 0) return (int)i;
+    return -1;
+}
+
+double block_value(const Block *block, const char *name) {
+    return block->values[block_index(block, name)];
+}
+
+void block_set(Block *block, const char *name, double value) {
+    block->values[block_index(block, name)] = value;
+}
+
+int block_invalid(Block *block, const char *format, ...) {
+    va_list arguments;
+    va_start(arguments, format);
+    vsnprintf(block->error, block->error_size, format, arguments);
+    va_end(arguments);
+    return -1;
+}
+
+void block_repr(double value, char *out, size_t size) {
+    if (isnan(value)) { snprintf(out, size, "nan"); return; }
+    if (isinf(value)) { snprintf(out, size, value > 0 ? "inf" : "-inf"); return; }
+    if (value == floor(value) && fabs(value) < 1e16) {  /* Python: "1.0", "1e+16" */
+        snprintf(out, size, "%.1f", value);
+        return;
+    }
+    for (int digits = 1; digits <= 17; digits++) {  /* the shortest that reads back */
+        snprintf(out, size, "%.*g", digits, value);
+        if (strtod(out, NULL) == value) return;
+    }
+}
+
+static int unusual(double value) {
+    return value != 0.0 && (!isfinite(value) || fabs(value) < 1e-100 || fabs(value) > 1e100);
+}
+
+void block_context(const Block *block, char *out, size_t size) {
+    int shown[64], count = 0, far = 0;
+    for (size_t i = 0; i < block->count && count < 64; i++)
+        if (block->variables[i].causality != OUTPUT && unusual(block->values[i]))
+            shown[count++] = (int)i, far = 1;
+    if (!far) {
+        for (size_t i = 0; i < block->count && count < 64; i++)
+            if (block->variables[i].causality == INPUT) shown[count++] = (int)i;
+        for (size_t i = 0; i < block->count && count < 64; i++)
+            if (block->variables[i].causality == PARAMETER &&
+                    block->values[i] != block->variables[i].start)
+                shown[count++] = (int)i;
+    }
+    if (count == 0) { snprintf(out, size, "with the default parameters"); return; }
+    size_t used = (size_t)snprintf(out, size, "%s: ", far ?
+        "values far outside the usual range" : "inputs and parameters set");
+    for (int k = 0; k < count && k < 8 && used < size; k++)
+        used += (size_t)snprintf(out + used, size - used, "%s%s = %.6g", k ? ", " : "",
+                                 block->variables[shown[k]].name,
+                                 block->values[shown[k]]);
+    if (count > 8 && used < size) snprintf(out + used, size - used, ", ...");
+}
+
+/* ------------------------------------------------------------------ logging */
+/* Log "<instance>: <message>" with status Error. The message goes formatted, as the
+ * logger's message argument (hosts differ in whether they format it again; ours never
+ * holds a '%'). */
+static void log_error(Instance *instance, const char *format, ...) {
+    char message[2300], line[2400];
+    va_list arguments;
+    va_start(arguments, format);
+    vsnprintf(message, sizeof message, format, arguments);
+    va_end(arguments);
+    snprintf(line, sizeof line, "%s: %s", instance->name, message);
+    if (instance->callbacks.logger != NULL)
+        instance->callbacks.logger(instance->callbacks.componentEnvironment, instance->name,
+                                   fmi2Error, "logStatusError", line);
+}
+
+/* A refused call: logged, and a failure of the instance unless one came before. */
+static fmi2Status refuse(Instance *instance, const char *call, const char *reason) {
+    if (instance->error[0] == '\0')
+        snprintf(instance->error, sizeof instance->error, "%s: %s", call, reason);
+    log_error(instance, "%s: %s", call, reason);
+    return fmi2Error;
+}
+
+static const char *state_text(enum Mode mode) {
+    switch (mode) {
+    case INSTANTIATED: return "before initialisation (the instance is instantiated)";
+    case INITIALIZATION: return "in initialization mode";
+    case STEPPING: return "after initialisation (the instance is in step mode)";
+    default: return "after terminate";
+    }
+}
+
+/* A hook's failure: the message it reported becomes the failure of the instance. */
+static fmi2Status hook_failed(Instance *instance, const char *call) {
+    snprintf(instance->error, sizeof instance->error, "%s: %s", call, instance->block.error);
+    log_error(instance, "%s", instance->error);
+    return fmi2Error;
+}
+
+/* The parameter ranges of the model description (fmus/block.py, _check_parameter_ranges). */
+static int check_parameters(Instance *instance) {
+    Block *block = &instance->block;
+    for (size_t i = 0; i < block->count; i++) {
+        const Variable *v = &block->variables[i];
+        double value = block->values[i];
+        if (v->causality != PARAMETER) continue;
+        if (!isfinite(value) || value < v->minimum || value > v->maximum) {
+            char text[64];
+            block_repr(value, text, sizeof text);
+            block_invalid(block, "parameter %s = %s is out of range: allowed [%g, %g]%s%s",
+                          v->name, text, v->minimum, v->maximum, v->unit[0] ? " " : "",
+                          v->unit);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* Outputs all or nothing: on a failure (or a non-finite output) the last values stay. */
+static int evaluate(Instance *instance) {
+    Block *block = &instance->block;
+    double saved[MODEL_VARIABLE_COUNT];
+    memcpy(saved, block->values, sizeof saved);
+    int status = MODEL.compute_outputs(block);
+    for (size_t i = 0; status == 0 && i < block->count; i++)
+        if (block->variables[i].causality == OUTPUT && !isfinite(block->values[i])) {
+            char context[1024];
+            block_context(block, context, sizeof context);
+            status = block_invalid(block, "output %s = %g is not finite (%s)",
+                                   block->variables[i].name, block->values[i], context);
+        }
+    if (status != 0) {
+        for (size_t i = 0; i < block->count; i++)
+            if (block->variables[i].causality == OUTPUT) block->values[i] = saved[i];
+        return -1;
+    }
+    instance->stale = 0;
+    return 0;
+}
+
+static int refresh(Instance *instance) {
+    if (!instance->built) {
+        if (check_parameters(instance) != 0 || MODEL.build(&instance->block) != 0) return -1;
+        instance->built = 1;
+    }
+    return evaluate(instance);
+}
+
+/* ------------------------------------------------------------------ life cycle */
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
+                               const fmi2String categories[]) {
+    (void)c; (void)on; (void)n; (void)categories;
+    return fmi2OK;
+}
+
+fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
+                              fmi2String resources, const fmi2CallbackFunctions *callbacks,
+                              fmi2Boolean visible, fmi2Boolean logging) {
+    (void)resources; (void)visible; (void)logging;
+    if (callbacks == NULL || name == NULL) return NULL;
+    const char *why = type != fmi2CoSimulation ? "this FMU supports co-simulation only" :
+        (guid == NULL || strcmp(guid, MODEL_GUID) != 0) ?
+        "the GUID is not this FMU's (its model description's guid)" : NULL;
+    if (why != NULL) {
+        char line[512];
+        snprintf(line, sizeof line, "%s: fmi2Instantiate: %s", name, why);
+        if (callbacks->logger != NULL)
+            callbacks->logger(callbacks->componentEnvironment, name, fmi2Error,
+                              "logStatusError", line);
+        return NULL;
+    }
+    Instance *instance = calloc(1, sizeof *instance);
+    double *values = calloc(MODEL_VARIABLE_COUNT, sizeof *values);
+    void *state = calloc(1, MODEL.state_size ? MODEL.state_size : 1);
+    char *error = calloc(1, 1024);
+    char *copy = malloc(strlen(name) + 1);
+    if (!instance || !values || !state || !error || !copy) {
+        free(instance); free(values); free(state); free(error); free(copy);
+        return NULL;
+    }
+    strcpy(copy, name);
+    instance->name = copy;
+    instance->callbacks = *callbacks;
+    instance->block = (Block){MODEL_VARIABLES, MODEL_VARIABLE_COUNT, values, state, error, 1024};
+    for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++) values[i] = MODEL_VARIABLES[i].start;
+    instance->stale = 1;
+    return instance;
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+    Instance *instance = c;
+    if (instance == NULL) return;
+    free(instance->block.values);
+    free(instance->block.state);
+    free(instance->block.error);
+    free(instance->name);
+    free(instance);
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined,
+                               fmi2Real tolerance, fmi2Real start, fmi2Boolean stop_defined,
+                               fmi2Real stop) {
+    Instance *instance = c;
+    (void)tolerance_defined; (void)tolerance; (void)stop_defined; (void)stop;
+    if (instance->mode != INSTANTIATED) {
+        char reason[256];
+        snprintf(reason, sizeof reason, "not allowed %s; it is allowed once, before "
+                 "fmi2EnterInitializationMode", state_text(instance->mode));
+        return refuse(instance, "fmi2SetupExperiment", reason);
+    }
+    if (!isfinite(start)) return refuse(instance, "fmi2SetupExperiment",
+                                        "the start time is not finite");
+    instance->time = start;
+    instance->time_known = 1;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    Instance *instance = c;
+    if (instance->mode != INSTANTIATED) {
+        char reason[256];
+        snprintf(reason, sizeof reason, "not allowed %s; it is allowed once, after "
+                 "instantiation", state_text(instance->mode));
+        return refuse(instance, "fmi2EnterInitializationMode", reason);
+    }
+    instance->mode = INITIALIZATION;
+    return fmi2OK;
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    Instance *instance = c;
+    if (instance->mode != INITIALIZATION) {
+        char reason[256];
+        snprintf(reason, sizeof reason, "not allowed %s; it is allowed once, after "
+                 "fmi2EnterInitializationMode", state_text(instance->mode));
+        return refuse(instance, "fmi2ExitInitializationMode", reason);
+    }
+    instance->mode = STEPPING;
+    if (instance->error[0] == '\0' && refresh(instance) != 0)
+        return hook_failed(instance, "fmi2ExitInitializationMode");
+    return fmi2OK;
+}
+
+fmi2Status fmi2Terminate(fmi2Component c) {
+    Instance *instance = c;
+    if (instance->mode == INSTANTIATED || instance->mode == TERMINATED) {
+        char reason[256];
+        snprintf(reason, sizeof reason, "not allowed %s; it is allowed once, after "
+                 "fmi2EnterInitializationMode", state_text(instance->mode));
+        return refuse(instance, "fmi2Terminate", reason);
+    }
+    instance->mode = TERMINATED;
+    return fmi2OK;
+}
+
+fmi2Status fmi2Reset(fmi2Component c) {
+    Instance *instance = c;
+    for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++)
+        instance->block.values[i] = MODEL_VARIABLES[i].start;
+    memset(instance->block.state, 0, MODEL.state_size ? MODEL.state_size : 1);
+    instance->mode = INSTANTIATED;
+    instance->error[0] = '\0';
+    instance->time = 0.0;
+    instance->time_known = instance->built = 0;
+    instance->stale = 1;
+    return fmi2OK;
+}
+
+/* ------------------------------------------------------------------ values */
+static int position(fmi2ValueReference reference) {
+    for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++)
+        if (MODEL_VARIABLES[i].reference == reference) return (int)i;
+    return -1;
+}
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                       fmi2Real value[]) {
+    Instance *instance = c;
+    if (instance->stale && instance->mode != INSTANTIATED && instance->error[0] == '\0' &&
+            refresh(instance) != 0)
+        return hook_failed(instance, "fmi2GetReal");
+    for (size_t k = 0; k < n; k++) {
+        int i = position(vr[k]);
+        if (i < 0) {
+            char reason[128];
+            snprintf(reason, sizeof reason, "value reference(s) [%u] are not Real variables "
+                     "of this FMU", vr[k]);
+            value[k] = 0.0;
+            return refuse(instance, "fmi2GetReal", reason);
+        }
+        value[k] = instance->block.values[i];
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                       const fmi2Real value[]) {
+    Instance *instance = c;
+    if (instance->mode == TERMINATED)
+        return refuse(instance, "fmi2SetReal", "not allowed after terminate; a value can be "
+                      "set only before terminate");
+    for (size_t k = 0; k < n; k++) {
+        int i = position(vr[k]);
+        char reason[160];
+        if (i < 0 || MODEL_VARIABLES[i].causality == OUTPUT) {
+            snprintf(reason, sizeof reason, "value reference %u is no Real parameter or input "
+                     "of this FMU", vr[k]);
+            return refuse(instance, "fmi2SetReal", reason);
+        }
+        if (MODEL_VARIABLES[i].causality == PARAMETER && instance->mode == STEPPING) {
+            snprintf(reason, sizeof reason, "parameter %s is fixed: it cannot change after "
+                     "initialisation", MODEL_VARIABLES[i].name);
+            char call[160];
+            snprintf(call, sizeof call, "fmi2Set(%s)", MODEL_VARIABLES[i].name);
+            return refuse(instance, call, reason);
+        }
+        instance->block.values[i] = value[k];
+        if (MODEL_VARIABLES[i].causality == PARAMETER) instance->built = 0;
+        instance->stale = 1;
+    }
+    return fmi2OK;
+}
+
+/* This FMU has only Real variables: every other accessor refuses its references. */
+#define NO_VARIABLES_OF(TYPE, CTYPE)                                                       \
+    fmi2Status fmi2Get##TYPE(fmi2Component c, const fmi2ValueReference vr[], size_t n,    \
+                             CTYPE value[]) {                                             \
+        (void)value;                                                                      \
+        if (n == 0) return fmi2OK;                                                        \
+        char reason[128];                                                                 \
+        snprintf(reason, sizeof reason, "value reference(s) [%u] are not " #TYPE          \
+                 " variables of this FMU", vr[0]);                                        \
+        return refuse(c, "fmi2Get" #TYPE, reason);                                        \
+    }                                                                                     \
+    fmi2Status fmi2Set##TYPE(fmi2Component c, const fmi2ValueReference vr[], size_t n,    \
+                             const CTYPE value[]) {                                       \
+        (void)value;                                                                      \
+        if (n == 0) return fmi2OK;                                                        \
+        char reason[128];                                                                 \
+        snprintf(reason, sizeof reason, "value reference %u is no " #TYPE " parameter or " \
+                 "input of this FMU", vr[0]);                                             \
+        return refuse(c, "fmi2Set" #TYPE, reason);                                        \
+    }
+NO_VARIABLES_OF(Integer, fmi2Integer)
+NO_VARIABLES_OF(Boolean, fmi2Boolean)
+NO_VARIABLES_OF(String, fmi2String)
+
+/* ------------------------------------------------------------------ step */
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_rollback) {
+    Instance *instance = c;
+    char call[64], reason[512];
+    (void)no_rollback;
+    snprintf(call, sizeof call, "fmi2DoStep at t = %.9g s", t);
+    if (instance->error[0] != '\0') {
+        log_error(instance, "refused %s after an earlier error (%s)", call, instance->error);
+        return fmi2Discard;
+    }
+    if (instance->mode != STEPPING) {
+        snprintf(reason, sizeof reason, "not allowed %s; a step is allowed after "
+                 "fmi2ExitInitializationMode and before fmi2Terminate",
+                 state_text(instance->mode));
+    } else if (!(isfinite(h) && h > 0.0)) {
+        snprintf(reason, sizeof reason, "the communication step size %g s is not finite and "
+                 "> 0", h);
+    } else if (!isfinite(t)) {
+        snprintf(reason, sizeof reason, "the current communication point %g s is not "
+                 "finite", t);
+    } else if (instance->time_known && fabs(t - instance->time) >
+               1e-9 * fmax(fmax(fabs(t), fabs(instance->time)), h)) {
+        snprintf(reason, sizeof reason, "the current communication point t = %.17g s is not "
+                 "where the previous step ended (%.17g s): FMI requires the previous point "
+                 "plus the step size, and this FMU cannot go back or skip ahead", t,
+                 instance->time);
+    } else {
+        reason[0] = '\0';
+    }
+    if (reason[0] != '\0') {
+        refuse(instance, call, reason);
+        return fmi2Discard;
+    }
+    if (MODEL.advance != NULL && MODEL.advance(&instance->block, t, h) != 0) {
+        hook_failed(instance, call);
+        return fmi2Discard;
+    }
+    instance->time = t + h;
+    instance->time_known = 1;
+    if (MODEL.advance != NULL || instance->stale) {  /* memoryless: still valid */
+        if (refresh(instance) != 0) {
+            hook_failed(instance, call);
+            return fmi2Discard;
+        }
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c) {
+    return refuse(c, "fmi2CancelStep", "this FMU never returns fmi2Pending");
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
+    (void)s; (void)value;
+    return refuse(c, "fmi2GetStatus", "not supported (no asynchronous steps)");
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
+    Instance *instance = c;
+    if (s != fmi2LastSuccessfulTime)
+        return refuse(instance, "fmi2GetRealStatus", "only fmi2LastSuccessfulTime is known");
+    *value = instance->time;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *v) {
+    (void)s; (void)v;
+    return refuse(c, "fmi2GetIntegerStatus", "not supported");
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *v) {
+    (void)s; (void)v;
+    return refuse(c, "fmi2GetBooleanStatus", "not supported");
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *v) {
+    (void)s; (void)v;
+    return refuse(c, "fmi2GetStringStatus", "not supported");
+}
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                       size_t n, const fmi2Integer order[],
+                                       const fmi2Real value[]) {
+    (void)vr; (void)n; (void)order; (void)value;
+    return refuse(c, "fmi2SetRealInputDerivatives", "canInterpolateInputs is false");
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[],
+                                        size_t n, const fmi2Integer order[],
+                                        fmi2Real value[]) {
+    (void)vr; (void)n; (void)order; (void)value;
+    return refuse(c, "fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder is 0");
+}
+
+/* ------------------------------------------------------------------ not supported */
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    (void)state;
+    return refuse(c, "fmi2GetFMUstate", "not supported by the native build yet");
+}
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+    (void)state;
+    return refuse(c, "fmi2SetFMUstate", "not supported by the native build yet");
+}
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    (void)state;
+    return refuse(c, "fmi2FreeFMUstate", "not supported by the native build yet");
+}
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
+    (void)state; (void)size;
+    return refuse(c, "fmi2SerializedFMUstateSize", "not supported by the native build yet");
+}
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[],
+                                 size_t size) {
+    (void)state; (void)bytes; (void)size;
+    return refuse(c, "fmi2SerializeFMUstate", "not supported by the native build yet");
+}
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
+                                   fmi2FMUstate *state) {
+    (void)bytes; (void)size; (void)state;
+    return refuse(c, "fmi2DeSerializeFMUstate", "not supported by the native build yet");
+}
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[],
+                                        size_t nu, const fmi2ValueReference z[], size_t nz,
+                                        const fmi2Real du[], fmi2Real dz[]) {
+    (void)u; (void)nu; (void)z; (void)nz; (void)du; (void)dz;
+    return refuse(c, "fmi2GetDirectionalDerivative", "providesDirectionalDerivative is false");
+}

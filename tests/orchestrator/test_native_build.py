@@ -1,0 +1,147 @@
+"""Native C builds (issue 17, begun with CompliantSurface): the same model description as
+the pythonfmu build, the same results within 1e-12, the same messages for bad parameters,
+and a host with no environment at all."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import fmpy
+import numpy as np
+import pytest
+
+from orchestrator.build.host_loader import compiler
+from orchestrator.build.native_build import GENERATION_TOOL, NATIVE, ensure_native
+from orchestrator.core.binding import open_instance
+from orchestrator.core.errors import SimulationError
+from orchestrator.core.fmu_interface import FmuInterface
+from orchestrator.core.master import Master
+from orchestrator.scenarios import get
+
+pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
+#: Measured agreement of the two builds (numpy's dot and the C sum of three products
+#: may round differently in the last place); the issue asks 1e-9 relative.
+RTOL, ATOL = 1e-12, 1e-15
+
+
+@pytest.fixture(scope="module")
+def builds(built_fmus, tmp_path_factory):
+    """(pythonfmu build, native build) of every native model."""
+    folder = Path(os.environ["MCOSIM_FMU_DIR"])
+    native = ensure_native(out=tmp_path_factory.mktemp("native"), python_dir=folder)
+    return {name: (built_fmus[name], native[name]) for name in NATIVE}
+
+
+def described(path: Path) -> list:
+    description = fmpy.read_model_description(str(path))
+    return [(v.name, v.valueReference, v.type, v.causality, v.variability, v.initial,
+             v.start, v.min, v.max, v.unit, v.description)
+            for v in description.modelVariables]
+
+
+@pytest.mark.parametrize("name", list(NATIVE))
+def test_the_model_description_is_the_pythonfmu_builds(builds, name):
+    python, native = builds[name]
+    assert described(native) == described(python)
+    ours, theirs = (fmpy.read_model_description(str(p)) for p in (native, python))
+    assert ours.guid == theirs.guid and ours.generationTool == GENERATION_TOOL
+    assert [(u.variable.name, [d.name for d in u.dependencies or []])
+            for u in ours.outputs] == [(u.variable.name, [d.name for d in u.dependencies or []])
+                                       for u in theirs.outputs]
+    with zipfile.ZipFile(native) as archive:
+        names = archive.namelist()
+    assert f"binaries/linux64/{name}.so" in names
+    assert f"sources/{name}_variables.h" in names and "sources/fmi2_block.c" in names
+
+
+def drive(path: Path, parameters: dict, inputs: np.ndarray) -> np.ndarray:
+    """Every output after each step, the inputs set row by row."""
+    interface = FmuInterface.read(path)
+    ports = interface.ports.values()
+    input_names = [p.name for p in ports if p.causality == "input"]
+    output_names = [p.name for p in ports if p.causality == "output"]
+    instance = open_instance("driven", interface)
+    try:
+        instance.instantiate(0.0, None)
+        p = instance.transfer(list(parameters))
+        p.values[:] = list(parameters.values())
+        instance.set_reals(p)
+        instance.enter_initialization_mode()
+        instance.exit_initialization_mode()
+        u, y = instance.transfer(input_names), instance.transfer(output_names)
+        rows = []
+        for k, row in enumerate(inputs):
+            u.values[:] = row
+            instance.set_reals(u)
+            instance.do_step(k * 1e-3, 1e-3)
+            rows.append(instance.get_reals(y).copy())
+        return np.array(rows)
+    finally:
+        instance.close()
+
+
+def test_compliant_surface_gives_the_pythonfmu_builds_numbers(builds):
+    """A damped slanted plane, points in and out of it, approaching and leaving."""
+    rng = np.random.default_rng(17)
+    parameters = {"k": 7.5e4, "n[1]": 0.3, "n[2]": -0.4, "n[3]": 0.866, "x_o[1]": 0.1,
+                  "x_o[2]": 0.2, "x_o[3]": -0.3, "damping": 250.0}
+    inputs = np.hstack([np.array([0.1, 0.2, -0.3]) + rng.normal(scale=0.01, size=(400, 3)),
+                        rng.normal(scale=0.5, size=(400, 3))])
+    python, native = (drive(p, parameters, inputs) for p in builds["CompliantSurface"])
+    assert np.count_nonzero(python[:, 4]) > 100  # in contact often, and out of it often
+    assert np.allclose(native, python, rtol=RTOL, atol=ATOL), np.abs(native - python).max()
+
+
+BAD_PARAMETERS = [{"k": -1.0}, {"x_o[2]": float("inf")}, {"damping": float("nan")},
+                  {"n[1]": 0.0}, {"n[1]": 0.0, "x_o[1]": 0.5}]
+
+
+def logged_errors(path: Path, values: dict) -> list:
+    """What the FMU logs with status Error when initialised with the parameter ``values``."""
+    instance = open_instance("instance", FmuInterface.read(path))
+    try:
+        instance.instantiate(0.0, None)
+        p = instance.transfer(list(values))
+        p.values[:] = list(values.values())
+        instance.set_reals(p)
+        instance.enter_initialization_mode()
+        with pytest.raises(SimulationError):  # logged (Python) or also returned (native)
+            instance.exit_initialization_mode()
+        return [text for status, _, text in instance.messages if status >= 3]
+    finally:
+        instance.close()
+
+
+@pytest.mark.parametrize("values", BAD_PARAMETERS)
+def test_bad_parameters_get_the_pythonfmu_builds_message(builds, values):
+    python, native = (logged_errors(path, values) for path in builds["CompliantSurface"])
+    assert python and native == python
+
+
+def test_a_host_with_no_environment_runs_it(builds, tmp_path):
+    """fmpy in a Python started with an empty environment, in isolated mode: no
+    LD_PRELOAD, no PYTHONPATH, no libpython for the FMU to find."""
+    native = builds["CompliantSurface"][1]
+    script = ("import fmpy, sys\n"
+              "r = fmpy.simulate_fmu(sys.argv[1], stop_time=0.01, output_interval=0.001,\n"
+              "                      start_values={'x[1]': 1.002})\n"
+              "print(r['f[1]'][-1])\n")
+    result = subprocess.run([sys.executable, "-I", "-c", script, str(native)], env={},
+                            capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert float(result.stdout) == pytest.approx(200.0, rel=1e-12)
+
+
+def test_surface_probe_with_the_native_surface_is_the_python_run(builds):
+    runs = {}
+    for label, path in zip(("python", "native"), builds["CompliantSurface"]):
+        system = get("surface-probe").system()
+        system.replace("surface", str(path))
+        runs[label] = Master(system.resolve()).run()
+    python, native = runs["python"], runs["native"]
+    assert python.names == native.names
+    assert np.allclose(native.data, python.data, rtol=RTOL, atol=ATOL)
+    assert np.abs(python["surface.f[1]"]).max() == pytest.approx(1000.0, rel=1e-9)
