@@ -117,6 +117,15 @@ static fmi2Status refuse(Instance *instance, const char *call, const char *reaso
     return fmi2Error;
 }
 
+static const char *state_text(enum Mode mode);
+
+/* A call in the wrong state (fmus/block.py, _refuse_in_state): "not allowed <state>; <allowed>". */
+static fmi2Status refuse_in_state(Instance *instance, const char *call, const char *allowed) {
+    char reason[320];
+    snprintf(reason, sizeof reason, "not allowed %s; %s", state_text(instance->mode), allowed);
+    return refuse(instance, call, reason);
+}
+
 static const char *state_text(enum Mode mode) {
     switch (mode) {
     case INSTANTIATED: return "before initialisation (the instance is instantiated)";
@@ -241,12 +250,9 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined,
                                fmi2Real stop) {
     Instance *instance = c;
     (void)tolerance_defined; (void)tolerance; (void)stop_defined; (void)stop;
-    if (instance->mode != INSTANTIATED) {
-        char reason[256];
-        snprintf(reason, sizeof reason, "not allowed %s; it is allowed once, before "
-                 "fmi2EnterInitializationMode", state_text(instance->mode));
-        return refuse(instance, "fmi2SetupExperiment", reason);
-    }
+    if (instance->mode != INSTANTIATED)
+        return refuse_in_state(instance, "fmi2SetupExperiment",
+                               "it is allowed once, before fmi2EnterInitializationMode");
     if (!isfinite(start)) return refuse(instance, "fmi2SetupExperiment",
                                         "the start time is not finite");
     instance->time = start;
@@ -254,42 +260,35 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined,
     return fmi2OK;
 }
 
+/* A life-cycle call: to mode ``to`` if ``allowed_now``, else refused in its state. */
+static fmi2Status transition(Instance *instance, const char *call, int allowed_now,
+                             enum Mode to, const char *allowed) {
+    if (!allowed_now) return refuse_in_state(instance, call, allowed);
+    instance->mode = to;
+    return fmi2OK;
+}
+
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     Instance *instance = c;
-    if (instance->mode != INSTANTIATED) {
-        char reason[256];
-        snprintf(reason, sizeof reason, "not allowed %s; it is allowed once, after "
-                 "instantiation", state_text(instance->mode));
-        return refuse(instance, "fmi2EnterInitializationMode", reason);
-    }
-    instance->mode = INITIALIZATION;
-    return fmi2OK;
+    return transition(instance, "fmi2EnterInitializationMode", instance->mode == INSTANTIATED,
+                      INITIALIZATION, "it is allowed once, after instantiation");
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     Instance *instance = c;
-    if (instance->mode != INITIALIZATION) {
-        char reason[256];
-        snprintf(reason, sizeof reason, "not allowed %s; it is allowed once, after "
-                 "fmi2EnterInitializationMode", state_text(instance->mode));
-        return refuse(instance, "fmi2ExitInitializationMode", reason);
-    }
-    instance->mode = STEPPING;
-    if (instance->error[0] == '\0' && refresh(instance) != 0)
-        return hook_failed(instance, "fmi2ExitInitializationMode");
+    const char *call = "fmi2ExitInitializationMode";
+    if (transition(instance, call, instance->mode == INITIALIZATION, STEPPING,
+                   "it is allowed once, after fmi2EnterInitializationMode") != fmi2OK)
+        return fmi2Error;
+    if (instance->error[0] == '\0' && refresh(instance) != 0) return hook_failed(instance, call);
     return fmi2OK;
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
     Instance *instance = c;
-    if (instance->mode == INSTANTIATED || instance->mode == TERMINATED) {
-        char reason[256];
-        snprintf(reason, sizeof reason, "not allowed %s; it is allowed once, after "
-                 "fmi2EnterInitializationMode", state_text(instance->mode));
-        return refuse(instance, "fmi2Terminate", reason);
-    }
-    instance->mode = TERMINATED;
-    return fmi2OK;
+    return transition(instance, "fmi2Terminate",
+                      instance->mode == INITIALIZATION || instance->mode == STEPPING, TERMINATED,
+                      "it is allowed once, after fmi2EnterInitializationMode");
 }
 
 fmi2Status fmi2Reset(fmi2Component c) {

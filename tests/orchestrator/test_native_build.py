@@ -3,6 +3,7 @@ the pythonfmu build, the same results within 1e-12, the same messages for bad pa
 and a host with no environment at all."""
 from __future__ import annotations
 
+import contextlib
 import os
 import subprocess
 import sys
@@ -57,19 +58,27 @@ def test_the_model_description_is_the_pythonfmu_builds(builds, name):
     assert f"sources/{name}_variables.h" in names and "sources/fmi2_block.c" in names
 
 
-def drive(path: Path, parameters: dict, inputs: np.ndarray) -> np.ndarray:
-    """Every output after each step, the inputs set row by row."""
-    interface = FmuInterface.read(path)
-    ports = interface.ports.values()
-    input_names = [p.name for p in ports if p.causality == "input"]
-    output_names = [p.name for p in ports if p.causality == "output"]
-    instance = open_instance("driven", interface)
+@contextlib.contextmanager
+def instance_in_initialization(path: Path, parameters: dict):
+    """An instance of ``path`` with the ``parameters`` set, in initialisation mode."""
+    instance = open_instance("instance", FmuInterface.read(path))
     try:
         instance.instantiate(0.0, None)
         p = instance.transfer(list(parameters))
         p.values[:] = list(parameters.values())
         instance.set_reals(p)
         instance.enter_initialization_mode()
+        yield instance
+    finally:
+        instance.close()
+
+
+def drive(path: Path, parameters: dict, inputs: np.ndarray) -> np.ndarray:
+    """Every output after each step, the inputs set row by row."""
+    ports = FmuInterface.read(path).ports.values()
+    input_names = [p.name for p in ports if p.causality == "input"]
+    output_names = [p.name for p in ports if p.causality == "output"]
+    with instance_in_initialization(path, parameters) as instance:
         instance.exit_initialization_mode()
         u, y = instance.transfer(input_names), instance.transfer(output_names)
         rows = []
@@ -79,8 +88,6 @@ def drive(path: Path, parameters: dict, inputs: np.ndarray) -> np.ndarray:
             instance.do_step(k * 1e-3, 1e-3)
             rows.append(instance.get_reals(y).copy())
         return np.array(rows)
-    finally:
-        instance.close()
 
 
 def test_compliant_surface_gives_the_pythonfmu_builds_numbers(builds):
@@ -101,18 +108,10 @@ BAD_PARAMETERS = [{"k": -1.0}, {"x_o[2]": float("inf")}, {"damping": float("nan"
 
 def logged_errors(path: Path, values: dict) -> list:
     """What the FMU logs with status Error when initialised with the parameter ``values``."""
-    instance = open_instance("instance", FmuInterface.read(path))
-    try:
-        instance.instantiate(0.0, None)
-        p = instance.transfer(list(values))
-        p.values[:] = list(values.values())
-        instance.set_reals(p)
-        instance.enter_initialization_mode()
+    with instance_in_initialization(path, values) as instance:
         with pytest.raises(SimulationError):  # logged (Python) or also returned (native)
             instance.exit_initialization_mode()
         return [text for status, _, text in instance.messages if status >= 3]
-    finally:
-        instance.close()
 
 
 @pytest.mark.parametrize("values", BAD_PARAMETERS)
@@ -145,3 +144,47 @@ def test_surface_probe_with_the_native_surface_is_the_python_run(builds):
     assert python.names == native.names
     assert np.allclose(native.data, python.data, rtol=RTOL, atol=ATOL)
     assert np.abs(python["surface.f[1]"]).max() == pytest.approx(1000.0, rel=1e-9)
+
+
+def test_the_native_state_machine_refuses_what_the_python_build_refuses(builds, tmp_path):
+    """A step before initialisation and a step from the wrong time are fmi2Discard (as the
+    Python build's); an unknown value reference, a set after terminate and a second
+    terminate are fmi2Error (C can return it from every call); a wrong GUID gives no
+    instance, which pythonfmu cannot check."""
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import FMU2Slave
+
+    native = builds["CompliantSurface"][1]
+    description = fmpy.read_model_description(str(native))
+    directory = fmpy.extract(str(native), str(tmp_path / "unzipped"))
+    references = {v.name: v.valueReference for v in description.modelVariables}
+
+    def slave(guid):
+        fmu = FMU2Slave(guid=guid, unzipDirectory=directory, instanceName="native",
+                        modelIdentifier=description.coSimulation.modelIdentifier)
+        fmu.instantiate()
+        return fmu
+
+    def status_of(call, *arguments):
+        try:
+            call(*arguments)
+            return 0
+        except FMICallException as error:
+            return error.status
+
+    fmu = slave(description.guid)
+    assert status_of(fmu.doStep, 0.0, 1e-3) == 2  # discard, as the Python build
+    assert status_of(fmu.getReal, [99_999]) == 3
+    fmu.freeInstance()
+    fmu = slave(description.guid)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.doStep(0.0, 1e-3)
+    assert status_of(fmu.doStep, 0.5, 1e-3) == 2  # not where the previous step ended
+    fmu.terminate()
+    assert status_of(fmu.setReal, [references["x[1]"]], [1.0]) == 3
+    assert status_of(fmu.terminate) == 3
+    fmu.freeInstance()
+    with pytest.raises(Exception, match="[Ii]nstantiat"):
+        slave("{00000000-0000-0000-0000-000000000000}")
