@@ -152,17 +152,27 @@ def test_the_native_state_machine_refuses_what_the_python_build_refuses(builds, 
     terminate are fmi2Error (C can return it from every call); a wrong GUID gives no
     instance, which pythonfmu cannot check."""
     from fmpy.fmi1 import FMICallException
-    from fmpy.fmi2 import FMU2Slave
+    from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
+                           fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                           fmi2CallbackLoggerTYPE, free)
 
     native = builds["CompliantSurface"][1]
     description = fmpy.read_model_description(str(native))
     directory = fmpy.extract(str(native), str(tmp_path / "unzipped"))
     references = {v.name: v.valueReference for v in description.modelVariables}
+    # Our own callbacks: fmpy's default ones go through its logging proxy, which an
+    # earlier test of the process may have left pointing at a Python logger since freed.
+    errors = []
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(
+        lambda environment, name, status, category, message: errors.append(message.decode()))
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
 
     def slave(guid):
         fmu = FMU2Slave(guid=guid, unzipDirectory=directory, instanceName="native",
                         modelIdentifier=description.coSimulation.modelIdentifier)
-        fmu.instantiate()
+        fmu.instantiate(callbacks=callbacks)
         return fmu
 
     def status_of(call, *arguments):
@@ -188,3 +198,6 @@ def test_the_native_state_machine_refuses_what_the_python_build_refuses(builds, 
     fmu.freeInstance()
     with pytest.raises(Exception, match="[Ii]nstantiat"):
         slave("{00000000-0000-0000-0000-000000000000}")
+    assert [e.split(": ", 2)[1] for e in errors] == [
+        "fmi2DoStep at t = 0 s", "fmi2GetReal", "fmi2DoStep at t = 0.5 s", "fmi2SetReal",
+        "fmi2Terminate", "fmi2Instantiate"]  # each refusal logged, naming the call
