@@ -477,33 +477,111 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
     return refuse(c, "fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder is 0");
 }
 
-/* ------------------------------------------------------------------ not supported */
+/* ------------------------------------------------------------------ saved state */
+/* A saved state: everything that defines the instance's future (fmus/block.py: values,
+ * the model's state, the time, the mode, the failure, the stale and built flags), as one
+ * block of bytes that is also its serialized form, after a header naming the GUID and
+ * the sizes (a state of another FMU or build is refused at the set). */
+typedef struct {
+    char magic[16];  /* "mcosim-state-1" */
+    char guid[64];
+    size_t values, state;  /* counts: doubles, bytes */
+    enum Mode mode;
+    double time;
+    int time_known, stale, built;
+    char error[2048];
+} StateHeader;
+
+static size_t state_bytes(void) {
+    return sizeof(StateHeader) + MODEL_VARIABLE_COUNT * sizeof(double) + MODEL.state_size;
+}
+
+static void header_of(StateHeader *header) {
+    memset(header, 0, sizeof *header);
+    strcpy(header->magic, "mcosim-state-1");
+    snprintf(header->guid, sizeof header->guid, "%s", MODEL_GUID);
+    header->values = MODEL_VARIABLE_COUNT;
+    header->state = MODEL.state_size;
+}
+
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    (void)state;
-    return refuse(c, "fmi2GetFMUstate", "not supported by the native build yet");
+    Instance *instance = c;
+    unsigned char *bytes = *state != NULL ? *state : malloc(state_bytes());
+    if (bytes == NULL) return refuse(instance, "fmi2GetFMUstate", "out of memory");
+    StateHeader header;
+    header_of(&header);
+    header.mode = instance->mode;
+    header.time = instance->time;
+    header.time_known = instance->time_known;
+    header.stale = instance->stale;
+    header.built = instance->built;
+    memcpy(header.error, instance->error, sizeof header.error);
+    memcpy(bytes, &header, sizeof header);
+    memcpy(bytes + sizeof header, instance->block.values, MODEL_VARIABLE_COUNT * sizeof(double));
+    memcpy(bytes + sizeof header + MODEL_VARIABLE_COUNT * sizeof(double), instance->block.state,
+           MODEL.state_size);
+    *state = bytes;
+    return fmi2OK;
 }
+
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
-    (void)state;
-    return refuse(c, "fmi2SetFMUstate", "not supported by the native build yet");
+    Instance *instance = c;
+    StateHeader header, expected;
+    if (state == NULL) return refuse(instance, "fmi2SetFMUstate", "refused: no state given");
+    memcpy(&header, state, sizeof header);
+    header_of(&expected);
+    if (memcmp(header.magic, expected.magic, sizeof header.magic) != 0 ||
+            strcmp(header.guid, expected.guid) != 0 || header.values != expected.values ||
+            header.state != expected.state)
+        return refuse(instance, "fmi2SetFMUstate", "refused: the state is of another FMU or "
+                      "build");
+    const unsigned char *bytes = state;
+    memcpy(instance->block.values, bytes + sizeof header, MODEL_VARIABLE_COUNT * sizeof(double));
+    memcpy(instance->block.state, bytes + sizeof header + MODEL_VARIABLE_COUNT * sizeof(double),
+           MODEL.state_size);
+    instance->mode = header.mode;
+    instance->time = header.time;
+    instance->time_known = header.time_known;
+    instance->stale = header.stale;
+    instance->built = header.built;
+    memcpy(instance->error, header.error, sizeof instance->error);
+    return fmi2OK;
 }
+
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    (void)state;
-    return refuse(c, "fmi2FreeFMUstate", "not supported by the native build yet");
+    (void)c;
+    if (state != NULL) {
+        free(*state);
+        *state = NULL;
+    }
+    return fmi2OK;
 }
+
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
-    (void)state; (void)size;
-    return refuse(c, "fmi2SerializedFMUstateSize", "not supported by the native build yet");
+    (void)c; (void)state;
+    *size = state_bytes();
+    return fmi2OK;
 }
+
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[],
                                  size_t size) {
-    (void)state; (void)bytes; (void)size;
-    return refuse(c, "fmi2SerializeFMUstate", "not supported by the native build yet");
+    if (size < state_bytes()) return refuse(c, "fmi2SerializeFMUstate", "the buffer is too small");
+    memcpy(bytes, state, state_bytes());
+    return fmi2OK;
 }
+
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
                                    fmi2FMUstate *state) {
-    (void)bytes; (void)size; (void)state;
-    return refuse(c, "fmi2DeSerializeFMUstate", "not supported by the native build yet");
+    if (size != state_bytes())
+        return refuse(c, "fmi2DeSerializeFMUstate", "the bytes are no state of this FMU");
+    unsigned char *copy = malloc(size);
+    if (copy == NULL) return refuse(c, "fmi2DeSerializeFMUstate", "out of memory");
+    memcpy(copy, bytes, size);
+    *state = copy;  /* a new state: *state holds nothing of ours on entry */
+    return fmi2OK;
 }
+
+/* ------------------------------------------------------------------ not supported */
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[],
                                         size_t nu, const fmi2ValueReference z[], size_t nz,
                                         const fmi2Real du[], fmi2Real dz[]) {

@@ -13,7 +13,7 @@ the table of variables the C code reads (``<id>_variables.h``), and compiles
 with the system C compiler and the FMI headers fmpy ships, into
 ``binaries/linux64/<id>.so``. The FMU carries its C sources in ``sources/`` (with the
 generated header), so that it can be compiled elsewhere. The model description differs
-in ``generationTool`` and in what the native build does not do yet: saved FMU state.
+in ``generationTool`` alone; saved FMU state (get, set, serialize) is supported.
 
 Native models so far: :data:`NATIVE` (the others are built with pythonfmu only). Native
 FMUs go to the subfolder ``native`` of the FMI 2.0 folder.
@@ -103,12 +103,10 @@ def variables_header(model_description: Path) -> str:
 
 
 def native_model_description(text: bytes) -> bytes:
-    """The pythonfmu build's model description as the native build declares it."""
+    """The pythonfmu build's model description as the native build declares it (only the
+    ``generationTool`` differs)."""
     root = ElementTree.fromstring(text)
     root.set("generationTool", GENERATION_TOOL)
-    cosimulation = root.find("CoSimulation")
-    for flag in ("canGetAndSetFMUstate", "canSerializeFMUstate"):
-        cosimulation.set(flag, "false")  # not yet in the native runtime
     return ElementTree.tostring(root, encoding="UTF-8", xml_declaration=True)
 
 

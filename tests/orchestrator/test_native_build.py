@@ -49,6 +49,7 @@ def test_the_model_description_is_the_pythonfmu_builds(builds, name):
     assert described(native) == described(python)
     ours, theirs = (fmpy.read_model_description(str(p)) for p in (native, python))
     assert ours.guid == theirs.guid and ours.generationTool == GENERATION_TOOL
+    assert ours.coSimulation.canGetAndSetFMUstate and ours.coSimulation.canSerializeFMUstate
     assert [(u.variable.name, [d.name for d in u.dependencies or []])
             for u in ours.outputs] == [(u.variable.name, [d.name for d in u.dependencies or []])
                                        for u in theirs.outputs]
@@ -146,28 +147,34 @@ def test_surface_probe_with_the_native_surface_is_the_python_run(builds):
     assert np.abs(python["surface.f[1]"]).max() == pytest.approx(1000.0, rel=1e-9)
 
 
+def own_callbacks(messages: list):
+    """FMI 2.0 callbacks of the test's own, logging into ``messages``: fmpy's default ones
+    log through its logging proxy, which an earlier ``simulate_fmu(logger=...)`` of the
+    process may have left pointing at a Python function since freed."""
+    from fmpy.fmi2 import (calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(
+        lambda environment, name, status, category, message: messages.append(message.decode()))
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    return callbacks
+
+
 def test_the_native_state_machine_refuses_what_the_python_build_refuses(builds, tmp_path):
     """A step before initialisation and a step from the wrong time are fmi2Discard (as the
     Python build's); an unknown value reference, a set after terminate and a second
     terminate are fmi2Error (C can return it from every call); a wrong GUID gives no
     instance, which pythonfmu cannot check."""
     from fmpy.fmi1 import FMICallException
-    from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
-                           fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                           fmi2CallbackLoggerTYPE, free)
+    from fmpy.fmi2 import FMU2Slave
 
     native = builds["CompliantSurface"][1]
     description = fmpy.read_model_description(str(native))
     directory = fmpy.extract(str(native), str(tmp_path / "unzipped"))
     references = {v.name: v.valueReference for v in description.modelVariables}
-    # Our own callbacks: fmpy's default ones go through its logging proxy, which an
-    # earlier test of the process may have left pointing at a Python logger since freed.
     errors = []
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(
-        lambda environment, name, status, category, message: errors.append(message.decode()))
-    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    callbacks = own_callbacks(errors)
 
     def slave(guid):
         fmu = FMU2Slave(guid=guid, unzipDirectory=directory, instanceName="native",
@@ -201,3 +208,59 @@ def test_the_native_state_machine_refuses_what_the_python_build_refuses(builds, 
     assert [e.split(": ", 2)[1] for e in errors] == [
         "fmi2DoStep at t = 0 s", "fmi2GetReal", "fmi2DoStep at t = 0.5 s", "fmi2SetReal",
         "fmi2Terminate", "fmi2Instantiate"]  # each refusal logged, naming the call
+
+
+def test_a_saved_state_restores_bit_for_bit_also_serialized_into_a_new_instance(builds,
+                                                                                tmp_path):
+    """Save, run on, restore, rerun: the same outputs bit for bit; the state serialized
+    and restored in a second instance: the same again (fmus/block.py's promise). The
+    surface has no state of its own: what the state carries here is the time (a step from
+    t = 5 ms is accepted only once it is restored) and the life-cycle mode (the second
+    instance steps without initialising)."""
+    from fmpy.fmi2 import FMU2Slave
+
+    native = builds["CompliantSurface"][1]
+    description = fmpy.read_model_description(str(native))
+    directory = fmpy.extract(str(native), str(tmp_path / "unzipped"))
+    references = {v.name: v.valueReference for v in description.modelVariables}
+    outputs = [references[n] for n in ("f[1]", "penetration", "power", "stored_energy")]
+
+    errors = []
+    callbacks = own_callbacks(errors)
+
+    def started():
+        fmu = FMU2Slave(guid=description.guid, unzipDirectory=directory, instanceName="s",
+                        modelIdentifier=description.coSimulation.modelIdentifier)
+        fmu.instantiate(callbacks=callbacks)
+        return fmu
+
+    def run_on(fmu, start, steps):
+        rows = []
+        for k in range(start, start + steps):
+            fmu.setReal([references["x[1]"], references["v[1]"]],
+                        [1.0 + 0.001 * np.sin(0.3 * k), 0.3 * np.cos(0.3 * k)])
+            fmu.doStep(k * 1e-3, 1e-3)
+            rows.append(fmu.getReal(outputs))
+        return rows
+
+    fmu = started()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    run_on(fmu, 0, 5)
+    state = fmu.getFMUstate()
+    first = run_on(fmu, 5, 20)
+    fmu.setFMUstate(state)
+    assert run_on(fmu, 5, 20) == first
+    serialized = fmu.serializeFMUstate(state)
+    fmu.freeFMUstate(state)
+    fmu.terminate()
+    fmu.freeInstance()
+    other = started()
+    restored = other.deSerializeFMUstate(serialized)
+    other.setFMUstate(restored)
+    assert run_on(other, 5, 20) == first
+    other.freeFMUstate(restored)
+    other.terminate()
+    other.freeInstance()
+    assert errors == []
