@@ -127,12 +127,21 @@ def fmu_path(identifier: str, out: Optional[Path] = None, fmi_version: int = 2) 
     return Path(out or default_fmu_dir(fmi_version)) / f"{identifier}.fmu"
 
 
+def stamped(path: Path, digest: str) -> bool:
+    """True when the FMU ``path`` exists and its stamp (``<path>.source-hash``) is
+    ``digest``."""
+    stamp = path.with_name(path.name + HASH_SUFFIX)
+    return path.is_file() and stamp.is_file() and stamp.read_text().strip() == digest
+
+
+def stamp(path: Path, digest: str) -> None:
+    """Record that the FMU ``path`` was built from the sources of ``digest``."""
+    path.with_name(path.name + HASH_SUFFIX).write_text(digest + "\n")
+
+
 def is_current(identifier: str, out: Optional[Path] = None, fmi_version: int = 2) -> bool:
     """True when the built FMU exists and was built from the current sources."""
-    path = fmu_path(identifier, out, fmi_version)
-    stamp = path.with_name(path.name + HASH_SUFFIX)
-    return (path.is_file() and stamp.is_file()
-            and stamp.read_text().strip() == source_hash(identifier, fmi_version))
+    return stamped(fmu_path(identifier, out, fmi_version), source_hash(identifier, fmi_version))
 
 
 def build_script(script: Path, out: Path, fmi_version: int = 2,
@@ -178,8 +187,7 @@ def build_fmu(identifier: str, out: Optional[Path] = None, fmi_version: int = 2)
     if target.name != f"{identifier}.fmu":
         raise BuildError(f"{_script(identifier).name} built {target.name}, "
                          f"expected {identifier}.fmu")
-    target.with_name(target.name + HASH_SUFFIX).write_text(
-        source_hash(identifier, fmi_version) + "\n")
+    stamp(target, source_hash(identifier, fmi_version))
     return target
 
 

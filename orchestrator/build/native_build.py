@@ -33,7 +33,7 @@ from xml.etree import ElementTree
 import fmpy
 
 from ..core.errors import BuildError, unknown_name
-from .fmu_build import FMUS_DIR, HASH_SUFFIX, default_fmu_dir, ensure_fmus
+from .fmu_build import FMUS_DIR, default_fmu_dir, ensure_fmus, stamp, stamped
 from .host_loader import compiler
 
 NATIVE_DIR = FMUS_DIR / "native"
@@ -158,8 +158,7 @@ def build_native(identifier: str, out: Optional[Path] = None,
             for path in sorted(source_dir.iterdir()):
                 archive.write(path, f"sources/{path.name}")
         temporary.replace(target)
-    target.with_name(target.name + HASH_SUFFIX).write_text(
-        source_hash(identifier, python_build) + "\n")
+    stamp(target, source_hash(identifier, python_build))
     return target
 
 
@@ -174,9 +173,7 @@ def ensure_native(names: Optional[Iterable[str]] = None, out: Optional[Path] = N
     for identifier in (list(NATIVE) if names is None else names):
         python_build = ensure_fmus([identifier], python_dir)[identifier]
         target = out / f"{identifier}.fmu"
-        stamp = target.with_name(target.name + HASH_SUFFIX)
-        current = target.is_file() and stamp.is_file() and \
-            stamp.read_text().strip() == source_hash(identifier, python_build)
+        current = stamped(target, source_hash(identifier, python_build))
         paths[identifier] = target if current and not force else \
             build_native(identifier, out, python_build)
         if report is not None:

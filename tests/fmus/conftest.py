@@ -101,6 +101,11 @@ class Instance:
         self.enter_initialization(start_time)
         self.exit_initialization()
 
+    def step_size(self) -> float:
+        """A step the FMU accepts: its sample time ``dT`` if it has one, else 1 ms."""
+        variable = self.variables.get("dT")
+        return float(variable.start) if variable is not None else 1e-3
+
     def step(self, current_time: float, step_size: float) -> None:
         self.slave.doStep(currentCommunicationPoint=current_time,
                           communicationStepSize=step_size)

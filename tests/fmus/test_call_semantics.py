@@ -27,11 +27,6 @@ EVERY_FMU = [name if name in COMMITTING else pytest.param(name, marks=pytest.mar
 STEPS = 25
 
 
-def step_size(instance) -> float:
-    variable = instance.variables.get("dT")
-    return float(variable.start) if variable is not None else 1e-3
-
-
 def real_variables(instance, causality: str):
     return [v for v in instance.model_description.modelVariables
             if v.causality == causality and v.type in ("Real", "Float64")]
@@ -49,7 +44,7 @@ def run(instance, busy: bool) -> list:
     inputs = real_variables(instance, "input")
     outputs = [v.name for v in real_variables(instance, "output")]
     instance.initialize()
-    h, rows = step_size(instance), []
+    h, rows = instance.step_size(), []
     for k in range(STEPS):
         if busy:
             instance.set(inputs_at(inputs, k, sign=-2.0))  # a decoy, read and replaced

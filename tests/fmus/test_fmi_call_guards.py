@@ -37,12 +37,6 @@ EVERY_FMU = [name if name in FAST else pytest.param(name, marks=pytest.mark.slow
              for name in NAMES]
 
 
-def step_size(instance) -> float:
-    """A step the FMU accepts: its sample time ``dT`` if it has one."""
-    variable = instance.variables.get("dT")
-    return float(variable.start) if variable is not None else 1e-3
-
-
 def open_instance(version, name, open_fmu, open_fmu3, fmu_paths, fmu3_paths):
     return open_fmu(fmu_paths[name]) if version == 2 else open_fmu3(fmu3_paths[name])
 
@@ -105,7 +99,7 @@ def test_every_accessor_refuses_an_unknown_value_reference(
                 if call.startswith("get"):
                     assert strings(result) in ([0], [""]), (call, result)
         assert max(m.status for m in instance.messages) == FMI_ERROR  # no Fatal
-        expect_refused_step(instance, version, 0.0, step_size(instance),
+        expect_refused_step(instance, version, 0.0, instance.step_size(),
                             "refused", "earlier error", str(UNKNOWN))
         # the known variables still read, the instance terminates and frees
         output = next(v for v in instance.model_description.modelVariables
@@ -132,7 +126,7 @@ def test_a_value_reference_of_another_type_is_refused(version, open_fmu, open_fm
         assert len(instance.errors()) == 3, instance.errors()
         assert strings(slave.getString([text.valueReference])) == [text.start]  # right type
         instance.initialize()
-        expect_refused_step(instance, version, 0.0, step_size(instance), "earlier error")
+        expect_refused_step(instance, version, 0.0, instance.step_size(), "earlier error")
 
 
 @pytest.mark.parametrize("version", [2, 3])
@@ -154,7 +148,7 @@ def test_integer_and_string_accessors_still_work(version, open_fmu, open_fmu3, f
                         [variable.valueReference], [int(variable.start)])
             assert instance.errors() == [], (name, instance.errors())
             instance.initialize()
-            instance.step(0.0, step_size(instance))
+            instance.step(0.0, instance.step_size())
             assert instance.errors() == [], (name, instance.errors())
 
 
@@ -164,11 +158,11 @@ def test_integer_and_string_accessors_still_work(version, open_fmu, open_fmu3, f
 def test_a_step_before_initialisation_is_refused(version, name, open_fmu, open_fmu3,
                                                  fmu_paths, fmu3_paths):
     with open_instance(version, name, open_fmu, open_fmu3, fmu_paths, fmu3_paths) as instance:
-        expect_refused_step(instance, version, 0.0, step_size(instance),
+        expect_refused_step(instance, version, 0.0, instance.step_size(),
                             "DoStep", "not allowed before initialisation")
     with open_instance(version, name, open_fmu, open_fmu3, fmu_paths, fmu3_paths) as instance:
         instance.enter_initialization()
-        expect_refused_step(instance, version, 0.0, step_size(instance),
+        expect_refused_step(instance, version, 0.0, instance.step_size(),
                             "DoStep", "not allowed in initialization mode")
 
 
@@ -185,7 +179,7 @@ def test_a_bad_step_is_refused(version, name, bad, open_fmu, open_fmu3, fmu_path
                                fmu3_paths):
     with open_instance(version, name, open_fmu, open_fmu3, fmu_paths, fmu3_paths) as instance:
         instance.initialize()
-        h = step_size(instance)
+        h = instance.step_size()
         instance.step(0.0, h)  # fixes the time for FMI 3.0 (pythonfmu3 passes no start)
         current, size, words = {
             "zero": (h, 0.0, ("step size 0.0 s",)),

@@ -30,12 +30,6 @@ def fmpy_slave(instance):
     return getattr(instance.slave, "fmu3", instance.slave)
 
 
-def step_size(instance) -> float:
-    """A step the FMU accepts: its sample time ``dT`` if it has one."""
-    variable = instance.variables.get("dT")
-    return float(variable.start) if variable is not None else 1e-3
-
-
 def deserialize(fmu, version, data):
     if version == 2:
         return fmu.deSerializeFMUstate(data)
@@ -88,7 +82,7 @@ def test_restore_and_deserialize_rerun_bit_identical(version, name, open_fmu, op
                                                      fmu_paths, fmu3_paths):
     with open_instance(version, name, open_fmu, open_fmu3, fmu_paths, fmu3_paths) as first:
         first.initialize()
-        inputs, h = real_inputs(first), step_size(first)
+        inputs, h = real_inputs(first), first.step_size()
         fmu = fmpy_slave(first)
         run(first, inputs, 0, N, h)
         state = fmu.getFMUState()
