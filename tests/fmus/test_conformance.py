@@ -12,11 +12,19 @@ assertion, not a dead test run.
   terminate), checking that the host lives, that each illegal call logs an error and the
   next step is refused, and that legal calls succeed.
 
+* **No freed memory touched at exit**: the same run under valgrind's memcheck reports no
+  invalid access from the FMU's libraries. pythonfmu's library releases its freed
+  interpreter state again at process exit unless our loader resets it first
+  (``orchestrator/build/native/loader_common.h``); that is what aborted, now and then,
+  with ``corrupted double-linked list`` (1 run in 20 on a loaded machine).
+
 The fast subset runs ``SineTrajectory`` and ``CompliantSurface``; the others are slow.
 """
 from __future__ import annotations
 
+import os
 import re
+import shutil
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -89,3 +97,34 @@ def test_random_call_sequences_never_crash_and_illegal_calls_are_refused(
     # the sequences did reach step mode, and did make illegal calls, in numbers
     assert counts["steps taken"] >= 20 and counts["steps refused"] >= 20, counts
     assert counts["illegal calls logged"] >= 100, counts
+
+
+def invalid_accesses_in_fmu(valgrind_log: str):
+    """The error records of a memcheck log that name a frame in an FMU's binaries."""
+    records, current = [], []
+    for line in valgrind_log.splitlines():
+        text = line.split("== ", 1)[-1] if line.startswith("==") else line
+        if not text.strip():
+            if current:
+                records.append("\n".join(current))
+            current = []
+        else:
+            current.append(text)
+    records.append("\n".join(current))
+    return [r for r in records if r.startswith(("Invalid", "Mismatched")) and "/binaries/" in r]
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(shutil.which("valgrind") is None,
+                    reason="valgrind is not installed (apt-get install valgrind)")
+@pytest.mark.parametrize("version", [2, 3])
+def test_no_freed_memory_is_touched_when_the_host_exits(version, fmu_paths, fmu3_paths):
+    path = fmu(version, "CompliantSurface", fmu_paths, fmu3_paths)
+    command = ["valgrind", "--undef-value-errors=no", "--num-callers=12", sys.executable,
+               "-c", DRIVER, str(path), repr(step_of(path)), str(STEPS)]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=600,
+                            env={**os.environ, "PYTHONMALLOC": "malloc"})
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert result.stdout.split() == ["rows", str(STEPS + 1)]
+    assert "ERROR SUMMARY" in result.stderr  # memcheck did run
+    assert invalid_accesses_in_fmu(result.stderr) == []

@@ -86,12 +86,6 @@ EXPORT void fmi2FreeInstance(fmi2Component c) {
     if (real_fmi2FreeInstance != NULL) real_fmi2FreeInstance(c);
 }
 
-/* Unloaded with the loader, as it would be without one (fmpy's freeLibrary, a host's
- * dlclose): pythonfmu's library then finalises while the host's Python still runs. */
-__attribute__((destructor)) static void unload(void) {
-    if (library != NULL) dlclose(library);
-}
-
 EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
 EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
 

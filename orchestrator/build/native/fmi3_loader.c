@@ -96,12 +96,6 @@ static void *library;
     EXPORT int name params { return real_##name ? real_##name args : 3; /* fmi3Error */ }
 FMI3_FUNCTIONS(FORWARD)
 
-/* Unloaded with the loader, as it would be without one (fmpy's freeLibrary, a host's
- * dlclose): pythonfmu's library then finalises while the host's Python still runs. */
-__attribute__((destructor)) static void unload(void) {
-    if (library != NULL) dlclose(library);
-}
-
 EXPORT const char *fmi3GetVersion(void) { return "3.0"; }
 
 EXPORT void fmi3FreeInstance(void *instance) {

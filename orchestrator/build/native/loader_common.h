@@ -15,6 +15,27 @@
 
 #define EXPORT __attribute__((visibility("default")))
 
+/* pythonfmu 0.7.0 and pythonfmu3 0.3.4 keep their interpreter state in a static
+ * std::shared_ptr that a library destructor resets (finalizePythonInterpreter). Their
+ * library is never unloaded (it has STB_GNU_UNIQUE symbols), so both run at process exit:
+ * the pointer's own static destructor first, freeing the state, then the reset, which
+ * releases the freed block again (valgrind: an invalid read in finalizePythonInterpreter;
+ * now and then glibc aborts with "corrupted double-linked list"). An exit handler
+ * registered after the library is loaded runs before that library's static destructors,
+ * so the loader resets the pointer there, while it is still alive; the destructors then
+ * find it empty. The loader stays loaded until exit so that its handler is still there. */
+static void (*mcosim_pythonfmu_finalize)(void);
+
+static void mcosim_finalize_at_exit(void) { mcosim_pythonfmu_finalize(); }
+
+static void mcosim_finalize_first(void *library, const char *self) {
+    if (mcosim_pythonfmu_finalize != NULL) return;
+    mcosim_pythonfmu_finalize = (void (*)(void))dlsym(library, "finalizePythonInterpreter");
+    if (mcosim_pythonfmu_finalize == NULL) return;
+    dlopen(self, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+    atexit(mcosim_finalize_at_exit);
+}
+
 /* Loads what the FMU needs; returns pythonfmu's library, or NULL with the reason in
  * ``why``. ``folder`` is the FMU's resources folder, ``self`` any symbol of the loader. */
 static void *mcosim_load(const char *folder, void *self, char *why, size_t size) {
@@ -49,6 +70,7 @@ static void *mcosim_load(const char *folder, void *self, char *why, size_t size)
     strncat(file, "_pythonfmu.so", sizeof file - strlen(file) - 1);
     void *library = dlopen(file, RTLD_NOW | RTLD_LOCAL);
     if (library == NULL) snprintf(why, size, "cannot load pythonfmu's library: %s", dlerror());
+    else mcosim_finalize_first(library, info.dli_fname);
     return library;
 }
 #endif
