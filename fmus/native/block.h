@@ -41,12 +41,22 @@ typedef struct {
     int (*compute_outputs)(Block *block);
     /* Advance the state from t to t + h on the inputs set last (NULL: no state). */
     int (*advance)(Block *block, double t, double h);
+    /* After a step and its outputs (fmus/block.py, stepped; NULL: nothing to do). */
+    int (*stepped)(Block *block);
     size_t state_size;  /* bytes of the model's state, zeroed at instantiation */
+    /* fmus/block.py, commits_sample: the step evaluates the sample from the inputs set
+     * last if no get came after them, before advancing (the PO/PC, the force
+     * controller). */
+    int commits_sample;
+    /* fmus/block.py, memoryless: the outputs depend on the inputs and parameters alone,
+     * so a step after a get evaluates nothing. */
+    int memoryless;
 } Model;
 
 struct Block {
     const Variable *variables;
     size_t count;
+    double time;            /* the current communication point [s] (block.py: time) */
     double *values;         /* by position in variables */
     void *state;            /* the model's, state_size bytes */
     char *error;            /* the failure of the instance, or NULL */

@@ -49,4 +49,4 @@ static int compute_outputs(Block *block) {
     return 0;
 }
 
-const Model MODEL = {build, compute_outputs, NULL, sizeof(CompliantSurface)};
+const Model MODEL = {build, compute_outputs, NULL, NULL, sizeof(CompliantSurface), 0, 1};

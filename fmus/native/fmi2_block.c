@@ -25,7 +25,6 @@ typedef struct {
     fmi2CallbackFunctions callbacks;
     char *name;
     enum Mode mode;
-    double time;
     int time_known, stale, built;
     char error[2048];
 } Instance;
@@ -229,7 +228,9 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     strcpy(copy, name);
     instance->name = copy;
     instance->callbacks = *callbacks;
-    instance->block = (Block){MODEL_VARIABLES, MODEL_VARIABLE_COUNT, values, state, error, 1024};
+    instance->block = (Block){.variables = MODEL_VARIABLES, .count = MODEL_VARIABLE_COUNT,
+                              .values = values, .state = state, .error = error,
+                              .error_size = 1024};
     for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++) values[i] = MODEL_VARIABLES[i].start;
     instance->stale = 1;
     return instance;
@@ -255,7 +256,7 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined,
                                "it is allowed once, before fmi2EnterInitializationMode");
     if (!isfinite(start)) return refuse(instance, "fmi2SetupExperiment",
                                         "the start time is not finite");
-    instance->time = start;
+    instance->block.time = start;
     instance->time_known = 1;
     return fmi2OK;
 }
@@ -298,7 +299,7 @@ fmi2Status fmi2Reset(fmi2Component c) {
     memset(instance->block.state, 0, MODEL.state_size ? MODEL.state_size : 1);
     instance->mode = INSTANTIATED;
     instance->error[0] = '\0';
-    instance->time = 0.0;
+    instance->block.time = 0.0;
     instance->time_known = instance->built = 0;
     instance->stale = 1;
     return fmi2OK;
@@ -403,12 +404,12 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_ro
     } else if (!isfinite(t)) {
         snprintf(reason, sizeof reason, "the current communication point %g s is not "
                  "finite", t);
-    } else if (instance->time_known && fabs(t - instance->time) >
-               1e-9 * fmax(fmax(fabs(t), fabs(instance->time)), h)) {
+    } else if (instance->time_known && fabs(t - instance->block.time) >
+               1e-9 * fmax(fmax(fabs(t), fabs(instance->block.time)), h)) {
         snprintf(reason, sizeof reason, "the current communication point t = %.17g s is not "
                  "where the previous step ended (%.17g s): FMI requires the previous point "
                  "plus the step size, and this FMU cannot go back or skip ahead", t,
-                 instance->time);
+                 instance->block.time);
     } else {
         reason[0] = '\0';
     }
@@ -416,17 +417,25 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_ro
         refuse(instance, call, reason);
         return fmi2Discard;
     }
+    /* the order of fmus/block.py, _step */
+    if ((!instance->built || (MODEL.commits_sample && instance->stale))
+            && refresh(instance) != 0) {
+        hook_failed(instance, call);
+        return fmi2Discard;
+    }
     if (MODEL.advance != NULL && MODEL.advance(&instance->block, t, h) != 0) {
         hook_failed(instance, call);
         return fmi2Discard;
     }
-    instance->time = t + h;
+    instance->block.time = t + h;
     instance->time_known = 1;
-    if (MODEL.advance != NULL || instance->stale) {  /* memoryless: still valid */
-        if (refresh(instance) != 0) {
-            hook_failed(instance, call);
-            return fmi2Discard;
-        }
+    if (!(MODEL.memoryless && !instance->stale) && evaluate(instance) != 0) {
+        hook_failed(instance, call);
+        return fmi2Discard;
+    }
+    if (MODEL.stepped != NULL && MODEL.stepped(&instance->block) != 0) {
+        hook_failed(instance, call);
+        return fmi2Discard;
     }
     return fmi2OK;
 }
@@ -444,7 +453,7 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
     Instance *instance = c;
     if (s != fmi2LastSuccessfulTime)
         return refuse(instance, "fmi2GetRealStatus", "only fmi2LastSuccessfulTime is known");
-    *value = instance->time;
+    *value = instance->block.time;
     return fmi2OK;
 }
 
@@ -511,7 +520,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
     StateHeader header;
     header_of(&header);
     header.mode = instance->mode;
-    header.time = instance->time;
+    header.time = instance->block.time;
     header.time_known = instance->time_known;
     header.stale = instance->stale;
     header.built = instance->built;
@@ -540,7 +549,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
     memcpy(instance->block.state, bytes + sizeof header + MODEL_VARIABLE_COUNT * sizeof(double),
            MODEL.state_size);
     instance->mode = header.mode;
-    instance->time = header.time;
+    instance->block.time = header.time;
     instance->time_known = header.time_known;
     instance->stale = header.stale;
     instance->built = header.built;

@@ -3,24 +3,20 @@ the pythonfmu build, the same results within 1e-12, the same messages for bad pa
 and a host with no environment at all."""
 from __future__ import annotations
 
-import contextlib
-import os
 import subprocess
 import sys
 import zipfile
-from pathlib import Path
 
 import fmpy
 import numpy as np
 import pytest
 
 from orchestrator.build.host_loader import compiler
-from orchestrator.build.native_build import GENERATION_TOOL, NATIVE, ensure_native
-from orchestrator.core.binding import open_instance
-from orchestrator.core.errors import SimulationError
-from orchestrator.core.fmu_interface import FmuInterface
+from orchestrator.build.native_build import GENERATION_TOOL, NATIVE
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
+
+from native_support import described, drive, logged_errors, own_callbacks
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 #: Measured agreement of the two builds (numpy's dot and the C sum of three products
@@ -28,24 +24,9 @@ pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 RTOL, ATOL = 1e-12, 1e-15
 
 
-@pytest.fixture(scope="module")
-def builds(built_fmus, tmp_path_factory):
-    """(pythonfmu build, native build) of every native model."""
-    folder = Path(os.environ["MCOSIM_FMU_DIR"])
-    native = ensure_native(out=tmp_path_factory.mktemp("native"), python_dir=folder)
-    return {name: (built_fmus[name], native[name]) for name in NATIVE}
-
-
-def described(path: Path) -> list:
-    description = fmpy.read_model_description(str(path))
-    return [(v.name, v.valueReference, v.type, v.causality, v.variability, v.initial,
-             v.start, v.min, v.max, v.unit, v.description)
-            for v in description.modelVariables]
-
-
 @pytest.mark.parametrize("name", list(NATIVE))
-def test_the_model_description_is_the_pythonfmu_builds(builds, name):
-    python, native = builds[name]
+def test_the_model_description_is_the_pythonfmu_builds(native_builds, name):
+    python, native = native_builds[name]
     assert described(native) == described(python)
     ours, theirs = (fmpy.read_model_description(str(p)) for p in (native, python))
     assert ours.guid == theirs.guid and ours.generationTool == GENERATION_TOOL
@@ -59,46 +40,14 @@ def test_the_model_description_is_the_pythonfmu_builds(builds, name):
     assert f"sources/{name}_variables.h" in names and "sources/fmi2_block.c" in names
 
 
-@contextlib.contextmanager
-def instance_in_initialization(path: Path, parameters: dict):
-    """An instance of ``path`` with the ``parameters`` set, in initialisation mode."""
-    instance = open_instance("instance", FmuInterface.read(path))
-    try:
-        instance.instantiate(0.0, None)
-        p = instance.transfer(list(parameters))
-        p.values[:] = list(parameters.values())
-        instance.set_reals(p)
-        instance.enter_initialization_mode()
-        yield instance
-    finally:
-        instance.close()
-
-
-def drive(path: Path, parameters: dict, inputs: np.ndarray) -> np.ndarray:
-    """Every output after each step, the inputs set row by row."""
-    ports = FmuInterface.read(path).ports.values()
-    input_names = [p.name for p in ports if p.causality == "input"]
-    output_names = [p.name for p in ports if p.causality == "output"]
-    with instance_in_initialization(path, parameters) as instance:
-        instance.exit_initialization_mode()
-        u, y = instance.transfer(input_names), instance.transfer(output_names)
-        rows = []
-        for k, row in enumerate(inputs):
-            u.values[:] = row
-            instance.set_reals(u)
-            instance.do_step(k * 1e-3, 1e-3)
-            rows.append(instance.get_reals(y).copy())
-        return np.array(rows)
-
-
-def test_compliant_surface_gives_the_pythonfmu_builds_numbers(builds):
+def test_compliant_surface_gives_the_pythonfmu_builds_numbers(native_builds):
     """A damped slanted plane, points in and out of it, approaching and leaving."""
     rng = np.random.default_rng(17)
     parameters = {"k": 7.5e4, "n[1]": 0.3, "n[2]": -0.4, "n[3]": 0.866, "x_o[1]": 0.1,
                   "x_o[2]": 0.2, "x_o[3]": -0.3, "damping": 250.0}
     inputs = np.hstack([np.array([0.1, 0.2, -0.3]) + rng.normal(scale=0.01, size=(400, 3)),
                         rng.normal(scale=0.5, size=(400, 3))])
-    python, native = (drive(p, parameters, inputs) for p in builds["CompliantSurface"])
+    python, native = (drive(p, parameters, inputs) for p in native_builds["CompliantSurface"])
     assert np.count_nonzero(python[:, 4]) > 100  # in contact often, and out of it often
     assert np.allclose(native, python, rtol=RTOL, atol=ATOL), np.abs(native - python).max()
 
@@ -107,24 +56,16 @@ BAD_PARAMETERS = [{"k": -1.0}, {"x_o[2]": float("inf")}, {"damping": float("nan"
                   {"n[1]": 0.0}, {"n[1]": 0.0, "x_o[1]": 0.5}]
 
 
-def logged_errors(path: Path, values: dict) -> list:
-    """What the FMU logs with status Error when initialised with the parameter ``values``."""
-    with instance_in_initialization(path, values) as instance:
-        with pytest.raises(SimulationError):  # logged (Python) or also returned (native)
-            instance.exit_initialization_mode()
-        return [text for status, _, text in instance.messages if status >= 3]
-
-
 @pytest.mark.parametrize("values", BAD_PARAMETERS)
-def test_bad_parameters_get_the_pythonfmu_builds_message(builds, values):
-    python, native = (logged_errors(path, values) for path in builds["CompliantSurface"])
+def test_bad_parameters_get_the_pythonfmu_builds_message(native_builds, values):
+    python, native = (logged_errors(path, values) for path in native_builds["CompliantSurface"])
     assert python and native == python
 
 
-def test_a_host_with_no_environment_runs_it(builds, tmp_path):
+def test_a_host_with_no_environment_runs_it(native_builds, tmp_path):
     """fmpy in a Python started with an empty environment, in isolated mode: no
     LD_PRELOAD, no PYTHONPATH, no libpython for the FMU to find."""
-    native = builds["CompliantSurface"][1]
+    native = native_builds["CompliantSurface"][1]
     script = ("import fmpy, sys\n"
               "r = fmpy.simulate_fmu(sys.argv[1], stop_time=0.01, output_interval=0.001,\n"
               "                      start_values={'x[1]': 1.002})\n"
@@ -135,9 +76,9 @@ def test_a_host_with_no_environment_runs_it(builds, tmp_path):
     assert float(result.stdout) == pytest.approx(200.0, rel=1e-12)
 
 
-def test_surface_probe_with_the_native_surface_is_the_python_run(builds):
+def test_surface_probe_with_the_native_surface_is_the_python_run(native_builds):
     runs = {}
-    for label, path in zip(("python", "native"), builds["CompliantSurface"]):
+    for label, path in zip(("python", "native"), native_builds["CompliantSurface"]):
         system = get("surface-probe").system()
         system.replace("surface", str(path))
         runs[label] = Master(system.resolve()).run()
@@ -147,21 +88,7 @@ def test_surface_probe_with_the_native_surface_is_the_python_run(builds):
     assert np.abs(python["surface.f[1]"]).max() == pytest.approx(1000.0, rel=1e-9)
 
 
-def own_callbacks(messages: list):
-    """FMI 2.0 callbacks of the test's own, logging into ``messages``: fmpy's default ones
-    log through its logging proxy, which an earlier ``simulate_fmu(logger=...)`` of the
-    process may have left pointing at a Python function since freed."""
-    from fmpy.fmi2 import (calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(
-        lambda environment, name, status, category, message: messages.append(message.decode()))
-    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    return callbacks
-
-
-def test_the_native_state_machine_refuses_what_the_python_build_refuses(builds, tmp_path):
+def test_the_native_state_machine_refuses_what_the_python_build_refuses(native_builds, tmp_path):
     """A step before initialisation and a step from the wrong time are fmi2Discard (as the
     Python build's); an unknown value reference, a set after terminate and a second
     terminate are fmi2Error (C can return it from every call); a wrong GUID gives no
@@ -169,7 +96,7 @@ def test_the_native_state_machine_refuses_what_the_python_build_refuses(builds, 
     from fmpy.fmi1 import FMICallException
     from fmpy.fmi2 import FMU2Slave
 
-    native = builds["CompliantSurface"][1]
+    native = native_builds["CompliantSurface"][1]
     description = fmpy.read_model_description(str(native))
     directory = fmpy.extract(str(native), str(tmp_path / "unzipped"))
     references = {v.name: v.valueReference for v in description.modelVariables}
@@ -210,7 +137,7 @@ def test_the_native_state_machine_refuses_what_the_python_build_refuses(builds, 
         "fmi2Terminate", "fmi2Instantiate"]  # each refusal logged, naming the call
 
 
-def test_a_saved_state_restores_bit_for_bit_also_serialized_into_a_new_instance(builds,
+def test_a_saved_state_restores_bit_for_bit_also_serialized_into_a_new_instance(native_builds,
                                                                                 tmp_path):
     """Save, run on, restore, rerun: the same outputs bit for bit; the state serialized
     and restored in a second instance: the same again (fmus/block.py's promise). The
@@ -219,7 +146,7 @@ def test_a_saved_state_restores_bit_for_bit_also_serialized_into_a_new_instance(
     instance steps without initialising)."""
     from fmpy.fmi2 import FMU2Slave
 
-    native = builds["CompliantSurface"][1]
+    native = native_builds["CompliantSurface"][1]
     description = fmpy.read_model_description(str(native))
     directory = fmpy.extract(str(native), str(tmp_path / "unzipped"))
     references = {v.name: v.valueReference for v in description.modelVariables}
