@@ -1,0 +1,19 @@
+/*
+ * Small dense linear algebra for the native models (the numpy.linalg calls of the Python
+ * components): row-major matrices of at most DENSE_MAX rows.
+ */
+#ifndef MCOSIM_DENSE_H
+#define MCOSIM_DENSE_H
+
+#define DENSE_MAX 32
+
+/* x = A^-1 b by LU factorisation with partial pivoting (numpy.linalg.solve, LAPACK
+ * dgesv: the row of the largest |a| in the column, the first of equals); a (n x n) and b
+ * (n) are overwritten, b with x. Returns 0, or -1 for an exactly singular a (numpy raises
+ * LinAlgError "Singular matrix") or n out of 1..DENSE_MAX. */
+int dense_solve(int n, double *a, double *b);
+
+/* y = A x for A (rows x columns). */
+void dense_multiply(int rows, int columns, const double *a, const double *x, double *y);
+
+#endif
