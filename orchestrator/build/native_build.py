@@ -32,8 +32,9 @@ from xml.etree import ElementTree
 
 import fmpy
 
-from ..core.errors import BuildError, unknown_name
-from .fmu_build import FMUS_DIR, default_fmu_dir, ensure_fmus, stamp, stamped
+from ..core.errors import BuildError, ConfigurationError, unknown_name
+from .fmu_build import (FMUS_DIR, PackageFmus, default_fmu_dir, ensure_fmus, identifiers,
+                        stamp, stamped)
 from .host_loader import compiler
 
 NATIVE_DIR = FMUS_DIR / "native"
@@ -179,3 +180,41 @@ def ensure_native(names: Optional[Iterable[str]] = None, out: Optional[Path] = N
         if report is not None:
             report(identifier, force or not current)
     return paths
+
+
+class NativeFmus(PackageFmus):
+    """The resolver of the package's FMU types that takes the native build of every type
+    that has one (:data:`NATIVE`, built on demand from the pythonfmu build in ``fmu_dir``
+    into its subfolder ``native``) and the pythonfmu build of the others; FMU files as
+    :class:`~orchestrator.build.fmu_build.PackageFmus`. :attr:`resolved` records which
+    build each type resolved to."""
+
+    def __init__(self, fmu_dir: Optional[Path] = None):
+        super().__init__(fmu_dir)
+        #: type name -> ``"native"`` or ``"python"`` (no native model yet), as resolved.
+        self.resolved: Dict[str, str] = {}
+
+    def __call__(self, reference: str, fmi_version: int = 2) -> Path:
+        if reference not in identifiers():
+            return super().__call__(reference, fmi_version)
+        if fmi_version != 2:
+            raise ConfigurationError(
+                f"the native builds are FMI 2.0 so far: {reference} as FMI {fmi_version}.0 "
+                f"exists as the pythonfmu build only (use --build python, or leave out "
+                f"--fmi-version)")
+        if reference not in NATIVE:
+            self.resolved[reference] = "python"
+            return super().__call__(reference, fmi_version)
+        self.resolved[reference] = "native"
+        out = self.fmu_dir / "native" if self.fmu_dir is not None else None
+        return ensure_native([reference], out, python_dir=self.fmu_dir)[reference]
+
+    def note(self) -> str:
+        """Which types ran as which build, for the run's notes."""
+        native = sorted(n for n, b in self.resolved.items() if b == "native")
+        python = sorted(n for n, b in self.resolved.items() if b == "python")
+        return (f"native build: {', '.join(native) or 'none'}; pythonfmu build (no native "
+                f"model yet): {', '.join(python) or 'none'}")
+
+    def __repr__(self) -> str:
+        return f"NativeFmus({self.fmu_dir!r})"

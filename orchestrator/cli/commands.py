@@ -10,7 +10,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from ..build import package_fmus
+from ..build import BUILDS, fmus_of_build, package_fmus
 from ..core.errors import ConfigurationError, SimulationError
 from ..scenarios.parameters import (
     apply_overrides,
@@ -45,7 +45,8 @@ def _scenario_system(name: str, args=None):
         return scenario, scenario.system()
     system = scenario_system(scenario, dict(_assignments(args)),
                              int(getattr(args, "fmi_version", None) or 2),
-                             lambda s: _apply_replacements(s, args))
+                             lambda s: _apply_replacements(s, args),
+                             getattr(args, "build", None) or BUILDS[0])
     _apply_run_settings(system, args)
     return scenario, system
 
@@ -281,9 +282,9 @@ def cmd_export_container(args) -> int:
 def cmd_run_ssp(args) -> int:
     from ..io.ssp import open_ssp
     from ..scenarios import SCENARIOS
-    with open_ssp(args.file, resolver=package_fmus) as system:
+    with open_ssp(args.file, resolver=fmus_of_build(args.build)) as system:
         system.fmi_version = int(args.fmi_version or 2)
-        _apply_replacements(system, args)
+        _apply_replacements(system, args)  # swapped-in types of ours: from --build
         system.resolve()
         apply_overrides(system, _assignments(args))
         _apply_run_settings(system, args)
@@ -310,7 +311,8 @@ def cmd_sweep(args) -> int:
     from ..runs.sweep import parse_grid, sweep
     grid = parse_grid(args.grid)
     rows = sweep(args.scenario, grid, args.out, workers=args.workers,
-                 scheduler=args.scheduler, progress=not args.quiet, stop=args.stop)
+                 scheduler=args.scheduler, progress=not args.quiet, stop=args.stop,
+                 build=args.build)
     columns = ["index", *grid, "status", "wall_time_s", "error"]
     table = [columns] + [[_cell(row[c]) for c in columns] for row in rows]
     widths = [max(len(line[j]) for line in table) for j in range(len(columns) - 1)]

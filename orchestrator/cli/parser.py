@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..build import BUILDS
 from . import commands
 
 
@@ -22,6 +23,7 @@ def _add_run_options(parser, with_out=True) -> None:
                              "file (see docs/swapping.md); repeatable")
     parser.add_argument("--fmi-version", choices=["2", "3"],
                         help="build our FMU types as FMI 2.0 (default) or 3.0")
+    _add_build(parser)
     if with_out:
         parser.add_argument("--out", help="output folder (default: runs/NAME)")
         parser.add_argument("--quiet", action="store_true", help="no progress bar or report")
@@ -34,6 +36,13 @@ def _add_run_options(parser, with_out=True) -> None:
         parser.add_argument("--record-every", type=int, metavar="N",
                             help="stream every N-th step's row to results.csv in chunks "
                                  "during the run (flat memory for long runs)")
+
+
+def _add_build(parser) -> None:
+    parser.add_argument("--build", choices=list(BUILDS), default=BUILDS[0],
+                        help="which build of our FMU types to run: the pythonfmu builds "
+                             "(default) or the native C builds where a type has one (the "
+                             "others stay pythonfmu; the run's notes say which)")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -135,6 +144,7 @@ def _add_sweep(parser) -> None:
     where.add_argument("--scheduler", metavar="ADDRESS",
                        help="run on an existing Dask scheduler instead of a local cluster")
     parser.add_argument("--stop", type=float, help="stop time of every run [s]")
+    _add_build(parser)
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="output folder: runs/<index>/ per run and sweep.csv")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")

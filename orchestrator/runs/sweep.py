@@ -40,7 +40,7 @@ from typing import Dict, Iterator, List, Optional, Sequence
 
 from ..core.errors import ConfigurationError, SimulationError, unknown_name
 from ..io.tables import write_csv
-from ..scenarios.parameters import parse_value, scenario_system
+from ..scenarios.parameters import BUILDS, parse_value, scenario_system
 
 COLUMNS = ("status", "error", "wall_time_s", "realtime_factor")
 NUMERIC_TYPES = ("Real", "Integer")
@@ -75,18 +75,20 @@ def grid_runs(grid: Dict[str, list]) -> List[Dict[str, object]]:
     return [dict(zip(grid, values)) for values in itertools.product(*grid.values())]
 
 
-def build_system(scenario, values: Dict[str, object], stop: Optional[float] = None):
+def build_system(scenario, values: Dict[str, object], stop: Optional[float] = None,
+                 build: str = BUILDS[0]):
     """The resolved system of ``scenario`` with ``values`` set as ``mcosim run --set``
     sets them: design parameters into the build, the others by ``System.set`` after
     :meth:`~orchestrator.core.system.System.resolve` (:func:`orchestrator.cli.scenario_system`);
-    ``stop`` [s] overrides the stop time."""
-    system = scenario_system(scenario, values)
+    ``stop`` [s] overrides the stop time; ``build`` is the build of our FMU types."""
+    system = scenario_system(scenario, values, build=build)
     if stop is not None:
         system.stop = float(stop)
     return system
 
 
-def check_grid(scenario, grid: Dict[str, list], stop: Optional[float] = None) -> None:
+def check_grid(scenario, grid: Dict[str, list], stop: Optional[float] = None,
+               build: str = BUILDS[0]) -> None:
     """Check every grid name and value against ``scenario`` before any run starts.
 
     Building and resolving the default system here also builds the FMUs the scenario
@@ -102,7 +104,7 @@ def check_grid(scenario, grid: Dict[str, list], stop: Optional[float] = None) ->
 
     if not grid:
         raise ConfigurationError("a sweep needs at least one --grid NAME=v1,v2,...")
-    base = build_system(scenario, {}, stop)
+    base = build_system(scenario, {}, stop, build)
     step_count(base.stop, base.step)
     design = {p.name for p in scenario.design_parameters}
     for name, values in grid.items():
@@ -151,7 +153,7 @@ def _no_plots(system, results, out) -> list:
 
 
 def run_one(scenario_name: str, values: Dict[str, object], stop: Optional[float],
-            out: str) -> dict:
+            out: str, build: str = BUILDS[0]) -> dict:
     """Run one point of a sweep into ``out`` (in a Dask worker); never raises.
 
     Returns
@@ -168,7 +170,7 @@ def run_one(scenario_name: str, values: Dict[str, object], stop: Optional[float]
     scenario = get(scenario_name)
     shutil.rmtree(out, ignore_errors=True)  # nothing of an earlier sweep stays mixed in
     try:
-        summary = execute(build_system(scenario, values, stop), out, scenario.summarize,
+        summary = execute(build_system(scenario, values, stop, build), out, scenario.summarize,
                           _no_plots, progress=False)
     except Exception as error:
         known = isinstance(error, (SimulationError, ConfigurationError))
@@ -224,7 +226,7 @@ def local_cluster(workers: int):
 
 def sweep(scenario_name: str, grid: Dict[str, list], out, workers: int = 2,
           scheduler: Optional[str] = None, progress: bool = True,
-          stop: Optional[float] = None) -> List[dict]:
+          stop: Optional[float] = None, build: str = BUILDS[0]) -> List[dict]:
     """Run ``scenario_name`` over the Cartesian product of ``grid`` on a Dask cluster.
 
     Parameters
@@ -247,6 +249,8 @@ def sweep(scenario_name: str, grid: Dict[str, list], out, workers: int = 2,
         Show a progress bar of the completed runs.
     stop
         Stop time [s] of every run (default: the scenario's).
+    build
+        The build of our FMU types (:data:`~orchestrator.build.BUILDS`).
 
     Returns
     -------
@@ -269,14 +273,14 @@ def sweep(scenario_name: str, grid: Dict[str, list], out, workers: int = 2,
     scenario = get(scenario_name)
     if scheduler is None and (int(workers) != workers or workers < 1):
         raise ConfigurationError(f"workers = {workers} must be an integer >= 1")
-    check_grid(scenario, grid, stop)
+    check_grid(scenario, grid, stop, build)
     points = grid_runs(grid)
     out = Path(out).resolve()
     out.mkdir(parents=True, exist_ok=True)  # even if every run fails before writing
     rows: List[Optional[dict]] = [None] * len(points)
     with _client(int(workers), scheduler) as client:
         futures = {client.submit(run_one, scenario_name, values, stop,
-                                 str(out / "runs" / str(index)), pure=False): index
+                                 str(out / "runs" / str(index)), build, pure=False): index
                    for index, values in enumerate(points)}
         with tqdm(total=len(points), unit="run", desc=scenario_name,
                   disable=not progress) as bar:

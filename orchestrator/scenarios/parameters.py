@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Callable, Dict, Iterable, Optional, Tuple
 
+from ..build import BUILDS, NativeFmus, fmus_of_build
 from ..core.errors import ConfigurationError
 from ..core.system import System
 
@@ -47,17 +48,24 @@ def apply_overrides(system: System, values: Iterable[Tuple[str, object]]) -> Non
 
 
 def scenario_system(scenario, values: Dict[str, object], fmi_version: int = 2,
-                    replace: Optional[Callable[[System], None]] = None) -> System:
+                    replace: Optional[Callable[[System], None]] = None,
+                    build: str = BUILDS[0]) -> System:
     """The resolved system of ``scenario`` with ``values`` set as ``--set`` sets them:
     design parameters into the build, the others (system or component parameters) by
     :meth:`~orchestrator.core.system.System.set`; ``replace(system)`` swaps components
-    before the system is resolved."""
+    before the system is resolved; our FMU types are taken from ``build`` (one of
+    :data:`~orchestrator.build.BUILDS`; for ``native`` a note says which types had a
+    native build)."""
     design = {p.name for p in scenario.design_parameters}
     system = scenario.system(**{n: v for n, v in values.items() if n in design})
     system.fmi_version = fmi_version
+    if build != BUILDS[0]:
+        system.resolver = fmus_of_build(build)
     if replace is not None:
         replace(system)
     system.resolve()
+    if isinstance(system.resolver, NativeFmus):
+        system.notes.append(system.resolver.note())
     for name, value in values.items():
         if name not in design:
             system.set(name, value)
