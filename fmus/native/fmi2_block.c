@@ -1,193 +1,34 @@
 /*
- * FMI 2.0 co-simulation interface of a native manipulator-cosim FMU over block.h (the C
- * counterpart of fmus/slave.py). The model's file defines MODEL, MODEL_VARIABLES,
- * MODEL_VARIABLE_COUNT and MODEL_GUID (the last two generated from the Python build's
- * model description).
+ * FMI 2.0 co-simulation interface of a native manipulator-cosim FMU (the C counterpart
+ * of fmus/slave.py): each call mapped onto instance.h. A refused or failed call returns
+ * fmi2Error (C can, unlike pythonfmu), a refused or failed step fmi2Discard (as the
+ * Python build's).
  */
-#include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fmi2Functions.h"
-#include "block.h"
-
-extern const Model MODEL;
-extern const Variable MODEL_VARIABLES[];
-extern const size_t MODEL_VARIABLE_COUNT;
-extern const char MODEL_GUID[];
-
-enum Mode { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED };
+#include "instance.h"
 
 typedef struct {
-    Block block;
     fmi2CallbackFunctions callbacks;
-    char *name;
-    enum Mode mode;
-    int time_known, stale, built;
-    char error[2048];
-} Instance;
+    Instance *core;
+} Fmi2Instance;
 
-/* ------------------------------------------------------------------ block.h */
-int block_index(const Block *block, const char *name) {
-    for (size_t i = 0; i < block->count; i++)
-        if (strcmp(block->variables[i].name, name) == 0) return (int)i;
-    return -1;
+static void log_line(void *host, const char *instance, const char *line) {
+    const fmi2CallbackFunctions *callbacks = host;
+    if (callbacks->logger != NULL)
+        callbacks->logger(callbacks->componentEnvironment, instance, fmi2Error,
+                          "logStatusError", line);
 }
 
-double block_value(const Block *block, const char *name) {
-    return block->values[block_index(block, name)];
-}
+static Instance *core(fmi2Component c) { return ((Fmi2Instance *)c)->core; }
 
-void block_set(Block *block, const char *name, double value) {
-    block->values[block_index(block, name)] = value;
-}
+static fmi2Status status(int result) { return result == 0 ? fmi2OK : fmi2Error; }
 
-int block_invalid(Block *block, const char *format, ...) {
-    va_list arguments;
-    va_start(arguments, format);
-    vsnprintf(block->error, block->error_size, format, arguments);
-    va_end(arguments);
-    return -1;
-}
-
-void block_repr(double value, char *out, size_t size) {
-    if (isnan(value)) { snprintf(out, size, "nan"); return; }
-    if (isinf(value)) { snprintf(out, size, value > 0 ? "inf" : "-inf"); return; }
-    if (value == floor(value) && fabs(value) < 1e16) {  /* Python: "1.0", "1e+16" */
-        snprintf(out, size, "%.1f", value);
-        return;
-    }
-    for (int digits = 1; digits <= 17; digits++) {  /* the shortest that reads back */
-        snprintf(out, size, "%.*g", digits, value);
-        if (strtod(out, NULL) == value) return;
-    }
-}
-
-static int unusual(double value) {
-    return value != 0.0 && (!isfinite(value) || fabs(value) < 1e-100 || fabs(value) > 1e100);
-}
-
-void block_context(const Block *block, char *out, size_t size) {
-    int shown[64], count = 0, far = 0;
-    for (size_t i = 0; i < block->count && count < 64; i++)
-        if (block->variables[i].causality != OUTPUT && unusual(block->values[i]))
-            shown[count++] = (int)i, far = 1;
-    if (!far) {
-        for (size_t i = 0; i < block->count && count < 64; i++)
-            if (block->variables[i].causality == INPUT) shown[count++] = (int)i;
-        for (size_t i = 0; i < block->count && count < 64; i++)
-            if (block->variables[i].causality == PARAMETER &&
-                    block->values[i] != block->variables[i].start)
-                shown[count++] = (int)i;
-    }
-    if (count == 0) { snprintf(out, size, "with the default parameters"); return; }
-    size_t used = (size_t)snprintf(out, size, "%s: ", far ?
-        "values far outside the usual range" : "inputs and parameters set");
-    for (int k = 0; k < count && k < 8 && used < size; k++)
-        used += (size_t)snprintf(out + used, size - used, "%s%s = %.6g", k ? ", " : "",
-                                 block->variables[shown[k]].name,
-                                 block->values[shown[k]]);
-    if (count > 8 && used < size) snprintf(out + used, size - used, ", ...");
-}
-
-/* ------------------------------------------------------------------ logging */
-/* Log "<instance>: <message>" with status Error. The message goes formatted, as the
- * logger's message argument (hosts differ in whether they format it again; ours never
- * holds a '%'). */
-static void log_error(Instance *instance, const char *format, ...) {
-    char message[2300], line[2400];
-    va_list arguments;
-    va_start(arguments, format);
-    vsnprintf(message, sizeof message, format, arguments);
-    va_end(arguments);
-    snprintf(line, sizeof line, "%s: %s", instance->name, message);
-    if (instance->callbacks.logger != NULL)
-        instance->callbacks.logger(instance->callbacks.componentEnvironment, instance->name,
-                                   fmi2Error, "logStatusError", line);
-}
-
-/* A refused call: logged, and a failure of the instance unless one came before. */
-static fmi2Status refuse(Instance *instance, const char *call, const char *reason) {
-    if (instance->error[0] == '\0')
-        snprintf(instance->error, sizeof instance->error, "%s: %s", call, reason);
-    log_error(instance, "%s: %s", call, reason);
-    return fmi2Error;
-}
-
-static const char *state_text(enum Mode mode);
-
-/* A call in the wrong state (fmus/block.py, _refuse_in_state): "not allowed <state>; <allowed>". */
-static fmi2Status refuse_in_state(Instance *instance, const char *call, const char *allowed) {
-    char reason[320];
-    snprintf(reason, sizeof reason, "not allowed %s; %s", state_text(instance->mode), allowed);
-    return refuse(instance, call, reason);
-}
-
-static const char *state_text(enum Mode mode) {
-    switch (mode) {
-    case INSTANTIATED: return "before initialisation (the instance is instantiated)";
-    case INITIALIZATION: return "in initialization mode";
-    case STEPPING: return "after initialisation (the instance is in step mode)";
-    default: return "after terminate";
-    }
-}
-
-/* A hook's failure: the message it reported becomes the failure of the instance. */
-static fmi2Status hook_failed(Instance *instance, const char *call) {
-    snprintf(instance->error, sizeof instance->error, "%s: %s", call, instance->block.error);
-    log_error(instance, "%s", instance->error);
-    return fmi2Error;
-}
-
-/* The parameter ranges of the model description (fmus/block.py, _check_parameter_ranges). */
-static int check_parameters(Instance *instance) {
-    Block *block = &instance->block;
-    for (size_t i = 0; i < block->count; i++) {
-        const Variable *v = &block->variables[i];
-        double value = block->values[i];
-        if (v->causality != PARAMETER) continue;
-        if (!isfinite(value) || value < v->minimum || value > v->maximum) {
-            char text[64];
-            block_repr(value, text, sizeof text);
-            block_invalid(block, "parameter %s = %s is out of range: allowed [%g, %g]%s%s",
-                          v->name, text, v->minimum, v->maximum, v->unit[0] ? " " : "",
-                          v->unit);
-            return -1;
-        }
-    }
-    return 0;
-}
-
-/* Outputs all or nothing: on a failure (or a non-finite output) the last values stay. */
-static int evaluate(Instance *instance) {
-    Block *block = &instance->block;
-    double saved[MODEL_VARIABLE_COUNT];
-    memcpy(saved, block->values, sizeof saved);
-    int status = MODEL.compute_outputs(block);
-    for (size_t i = 0; status == 0 && i < block->count; i++)
-        if (block->variables[i].causality == OUTPUT && !isfinite(block->values[i])) {
-            char context[1024];
-            block_context(block, context, sizeof context);
-            status = block_invalid(block, "output %s = %g is not finite (%s)",
-                                   block->variables[i].name, block->values[i], context);
-        }
-    if (status != 0) {
-        for (size_t i = 0; i < block->count; i++)
-            if (block->variables[i].causality == OUTPUT) block->values[i] = saved[i];
-        return -1;
-    }
-    instance->stale = 0;
-    return 0;
-}
-
-static int refresh(Instance *instance) {
-    if (!instance->built) {
-        if (check_parameters(instance) != 0 || MODEL.build(&instance->block) != 0) return -1;
-        instance->built = 1;
-    }
-    return evaluate(instance);
+static fmi2Status refuse(fmi2Component c, const char *call, const char *reason) {
+    return status(instance_refuse(core(c), call, reason));
 }
 
 /* ------------------------------------------------------------------ life cycle */
@@ -211,153 +52,60 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     if (why != NULL) {
         char line[512];
         snprintf(line, sizeof line, "%s: fmi2Instantiate: %s", name, why);
-        if (callbacks->logger != NULL)
-            callbacks->logger(callbacks->componentEnvironment, name, fmi2Error,
-                              "logStatusError", line);
+        log_line((void *)callbacks, name, line);
         return NULL;
     }
-    Instance *instance = calloc(1, sizeof *instance);
-    double *values = calloc(MODEL_VARIABLE_COUNT, sizeof *values);
-    void *state = calloc(1, MODEL.state_size ? MODEL.state_size : 1);
-    char *error = calloc(1, 1024);
-    char *copy = malloc(strlen(name) + 1);
-    if (!instance || !values || !state || !error || !copy) {
-        free(instance); free(values); free(state); free(error); free(copy);
-        return NULL;
-    }
-    strcpy(copy, name);
-    instance->name = copy;
+    Fmi2Instance *instance = calloc(1, sizeof *instance);
+    if (instance == NULL) return NULL;
     instance->callbacks = *callbacks;
-    instance->block = (Block){.variables = MODEL_VARIABLES, .count = MODEL_VARIABLE_COUNT,
-                              .values = values, .state = state, .error = error,
-                              .error_size = 1024};
-    for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++) values[i] = MODEL_VARIABLES[i].start;
-    instance->stale = 1;
+    instance->core = instance_new(name, "fmi2", log_line, &instance->callbacks);
+    if (instance->core == NULL) {
+        free(instance);
+        return NULL;
+    }
     return instance;
 }
 
 void fmi2FreeInstance(fmi2Component c) {
-    Instance *instance = c;
-    if (instance == NULL) return;
-    free(instance->block.values);
-    free(instance->block.state);
-    free(instance->block.error);
-    free(instance->name);
-    free(instance);
+    if (c == NULL) return;
+    instance_free(core(c));
+    free(c);
 }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined,
                                fmi2Real tolerance, fmi2Real start, fmi2Boolean stop_defined,
                                fmi2Real stop) {
-    Instance *instance = c;
     (void)tolerance_defined; (void)tolerance; (void)stop_defined; (void)stop;
-    if (instance->mode != INSTANTIATED)
-        return refuse_in_state(instance, "fmi2SetupExperiment",
-                               "it is allowed once, before fmi2EnterInitializationMode");
-    if (!isfinite(start)) return refuse(instance, "fmi2SetupExperiment",
-                                        "the start time is not finite");
-    instance->block.time = start;
-    instance->time_known = 1;
-    return fmi2OK;
-}
-
-/* A life-cycle call: to mode ``to`` if ``allowed_now``, else refused in its state. */
-static fmi2Status transition(Instance *instance, const char *call, int allowed_now,
-                             enum Mode to, const char *allowed) {
-    if (!allowed_now) return refuse_in_state(instance, call, allowed);
-    instance->mode = to;
-    return fmi2OK;
+    return status(instance_start_at(core(c), "fmi2SetupExperiment", start,
+                                    "it is allowed once, before fmi2EnterInitializationMode"));
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
-    Instance *instance = c;
-    return transition(instance, "fmi2EnterInitializationMode", instance->mode == INSTANTIATED,
-                      INITIALIZATION, "it is allowed once, after instantiation");
+    return status(instance_enter_initialization(core(c), "fmi2EnterInitializationMode"));
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
-    Instance *instance = c;
-    const char *call = "fmi2ExitInitializationMode";
-    if (transition(instance, call, instance->mode == INITIALIZATION, STEPPING,
-                   "it is allowed once, after fmi2EnterInitializationMode") != fmi2OK)
-        return fmi2Error;
-    if (instance->error[0] == '\0' && refresh(instance) != 0) return hook_failed(instance, call);
-    return fmi2OK;
+    return status(instance_exit_initialization(core(c), "fmi2ExitInitializationMode"));
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
-    Instance *instance = c;
-    return transition(instance, "fmi2Terminate",
-                      instance->mode == INITIALIZATION || instance->mode == STEPPING, TERMINATED,
-                      "it is allowed once, after fmi2EnterInitializationMode");
+    return status(instance_terminate(core(c), "fmi2Terminate"));
 }
 
 fmi2Status fmi2Reset(fmi2Component c) {
-    Instance *instance = c;
-    for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++)
-        instance->block.values[i] = MODEL_VARIABLES[i].start;
-    memset(instance->block.state, 0, MODEL.state_size ? MODEL.state_size : 1);
-    instance->mode = INSTANTIATED;
-    instance->error[0] = '\0';
-    instance->block.time = 0.0;
-    instance->time_known = instance->built = 0;
-    instance->stale = 1;
+    instance_reset(core(c));
     return fmi2OK;
 }
 
 /* ------------------------------------------------------------------ values */
-static int position(fmi2ValueReference reference) {
-    for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++)
-        if (MODEL_VARIABLES[i].reference == reference) return (int)i;
-    return -1;
-}
-
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        fmi2Real value[]) {
-    Instance *instance = c;
-    if (instance->stale && instance->mode != INSTANTIATED && instance->error[0] == '\0' &&
-            refresh(instance) != 0)
-        return hook_failed(instance, "fmi2GetReal");
-    for (size_t k = 0; k < n; k++) {
-        int i = position(vr[k]);
-        if (i < 0) {
-            char reason[128];
-            snprintf(reason, sizeof reason, "value reference(s) [%u] are not Real variables "
-                     "of this FMU", vr[k]);
-            value[k] = 0.0;
-            return refuse(instance, "fmi2GetReal", reason);
-        }
-        value[k] = instance->block.values[i];
-    }
-    return fmi2OK;
+    return status(instance_get(core(c), "fmi2GetReal", "Real", vr, n, value));
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        const fmi2Real value[]) {
-    Instance *instance = c;
-    if (instance->mode == TERMINATED)
-        return refuse(instance, "fmi2SetReal", "not allowed after terminate; a value can be "
-                      "set only before terminate");
-    for (size_t k = 0; k < n; k++) {
-        int i = position(vr[k]);
-        char reason[160];
-        if (i < 0 || MODEL_VARIABLES[i].causality == OUTPUT) {
-            snprintf(reason, sizeof reason, "value reference %u is no Real parameter or input "
-                     "of this FMU", vr[k]);
-            return refuse(instance, "fmi2SetReal", reason);
-        }
-        if (MODEL_VARIABLES[i].causality == PARAMETER && instance->mode == STEPPING) {
-            snprintf(reason, sizeof reason, "parameter %s is fixed: it cannot change after "
-                     "initialisation", MODEL_VARIABLES[i].name);
-            char call[160];
-            snprintf(call, sizeof call, "fmi2Set(%s)", MODEL_VARIABLES[i].name);
-            return refuse(instance, call, reason);
-        }
-        instance->block.values[i] = value[k];
-        if (MODEL_VARIABLES[i].causality == PARAMETER) instance->built = 0;
-        instance->stale = 1;
-    }
-    return fmi2OK;
+    return status(instance_set(core(c), "fmi2SetReal", "Real", vr, n, value));
 }
 
 /* This FMU has only Real variables: every other accessor refuses its references. */
@@ -365,20 +113,12 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     fmi2Status fmi2Get##TYPE(fmi2Component c, const fmi2ValueReference vr[], size_t n,    \
                              CTYPE value[]) {                                             \
         (void)value;                                                                      \
-        if (n == 0) return fmi2OK;                                                        \
-        char reason[128];                                                                 \
-        snprintf(reason, sizeof reason, "value reference(s) [%u] are not " #TYPE          \
-                 " variables of this FMU", vr[0]);                                        \
-        return refuse(c, "fmi2Get" #TYPE, reason);                                        \
+        return status(instance_no_variables(core(c), "fmi2Get" #TYPE, #TYPE, vr, n, 1));  \
     }                                                                                     \
     fmi2Status fmi2Set##TYPE(fmi2Component c, const fmi2ValueReference vr[], size_t n,    \
                              const CTYPE value[]) {                                       \
         (void)value;                                                                      \
-        if (n == 0) return fmi2OK;                                                        \
-        char reason[128];                                                                 \
-        snprintf(reason, sizeof reason, "value reference %u is no " #TYPE " parameter or " \
-                 "input of this FMU", vr[0]);                                             \
-        return refuse(c, "fmi2Set" #TYPE, reason);                                        \
+        return status(instance_no_variables(core(c), "fmi2Set" #TYPE, #TYPE, vr, n, 0));  \
     }
 NO_VARIABLES_OF(Integer, fmi2Integer)
 NO_VARIABLES_OF(Boolean, fmi2Boolean)
@@ -386,58 +126,8 @@ NO_VARIABLES_OF(String, fmi2String)
 
 /* ------------------------------------------------------------------ step */
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_rollback) {
-    Instance *instance = c;
-    char call[64], reason[512];
     (void)no_rollback;
-    snprintf(call, sizeof call, "fmi2DoStep at t = %.9g s", t);
-    if (instance->error[0] != '\0') {
-        log_error(instance, "refused %s after an earlier error (%s)", call, instance->error);
-        return fmi2Discard;
-    }
-    if (instance->mode != STEPPING) {
-        snprintf(reason, sizeof reason, "not allowed %s; a step is allowed after "
-                 "fmi2ExitInitializationMode and before fmi2Terminate",
-                 state_text(instance->mode));
-    } else if (!(isfinite(h) && h > 0.0)) {
-        snprintf(reason, sizeof reason, "the communication step size %g s is not finite and "
-                 "> 0", h);
-    } else if (!isfinite(t)) {
-        snprintf(reason, sizeof reason, "the current communication point %g s is not "
-                 "finite", t);
-    } else if (instance->time_known && fabs(t - instance->block.time) >
-               1e-9 * fmax(fmax(fabs(t), fabs(instance->block.time)), h)) {
-        snprintf(reason, sizeof reason, "the current communication point t = %.17g s is not "
-                 "where the previous step ended (%.17g s): FMI requires the previous point "
-                 "plus the step size, and this FMU cannot go back or skip ahead", t,
-                 instance->block.time);
-    } else {
-        reason[0] = '\0';
-    }
-    if (reason[0] != '\0') {
-        refuse(instance, call, reason);
-        return fmi2Discard;
-    }
-    /* the order of fmus/block.py, _step */
-    if ((!instance->built || (MODEL.commits_sample && instance->stale))
-            && refresh(instance) != 0) {
-        hook_failed(instance, call);
-        return fmi2Discard;
-    }
-    if (MODEL.advance != NULL && MODEL.advance(&instance->block, t, h) != 0) {
-        hook_failed(instance, call);
-        return fmi2Discard;
-    }
-    instance->block.time = t + h;
-    instance->time_known = 1;
-    if (!(MODEL.memoryless && !instance->stale) && evaluate(instance) != 0) {
-        hook_failed(instance, call);
-        return fmi2Discard;
-    }
-    if (MODEL.stepped != NULL && MODEL.stepped(&instance->block) != 0) {
-        hook_failed(instance, call);
-        return fmi2Discard;
-    }
-    return fmi2OK;
+    return instance_step(core(c), t, h) == 0 ? fmi2OK : fmi2Discard;
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c) {
@@ -450,10 +140,9 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
-    Instance *instance = c;
     if (s != fmi2LastSuccessfulTime)
-        return refuse(instance, "fmi2GetRealStatus", "only fmi2LastSuccessfulTime is known");
-    *value = instance->block.time;
+        return refuse(c, "fmi2GetRealStatus", "only fmi2LastSuccessfulTime is known");
+    *value = core(c)->block.time;
     return fmi2OK;
 }
 
@@ -487,74 +176,16 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
 }
 
 /* ------------------------------------------------------------------ saved state */
-/* A saved state: everything that defines the instance's future (fmus/block.py: values,
- * the model's state, the time, the mode, the failure, the stale and built flags), as one
- * block of bytes that is also its serialized form, after a header naming the GUID and
- * the sizes (a state of another FMU or build is refused at the set). */
-typedef struct {
-    char magic[16];  /* "mcosim-state-1" */
-    char guid[64];
-    size_t values, state;  /* counts: doubles, bytes */
-    enum Mode mode;
-    double time;
-    int time_known, stale, built;
-    char error[2048];
-} StateHeader;
-
-static size_t state_bytes(void) {
-    return sizeof(StateHeader) + MODEL_VARIABLE_COUNT * sizeof(double) + MODEL.state_size;
-}
-
-static void header_of(StateHeader *header) {
-    memset(header, 0, sizeof *header);
-    strcpy(header->magic, "mcosim-state-1");
-    snprintf(header->guid, sizeof header->guid, "%s", MODEL_GUID);
-    header->values = MODEL_VARIABLE_COUNT;
-    header->state = MODEL.state_size;
-}
-
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    Instance *instance = c;
-    unsigned char *bytes = *state != NULL ? *state : malloc(state_bytes());
-    if (bytes == NULL) return refuse(instance, "fmi2GetFMUstate", "out of memory");
-    StateHeader header;
-    header_of(&header);
-    header.mode = instance->mode;
-    header.time = instance->block.time;
-    header.time_known = instance->time_known;
-    header.stale = instance->stale;
-    header.built = instance->built;
-    memcpy(header.error, instance->error, sizeof header.error);
-    memcpy(bytes, &header, sizeof header);
-    memcpy(bytes + sizeof header, instance->block.values, MODEL_VARIABLE_COUNT * sizeof(double));
-    memcpy(bytes + sizeof header + MODEL_VARIABLE_COUNT * sizeof(double), instance->block.state,
-           MODEL.state_size);
+    void *bytes = *state != NULL ? *state : malloc(instance_state_bytes());
+    if (bytes == NULL) return refuse(c, "fmi2GetFMUstate", "out of memory");
+    instance_save(core(c), bytes);
     *state = bytes;
     return fmi2OK;
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
-    Instance *instance = c;
-    StateHeader header, expected;
-    if (state == NULL) return refuse(instance, "fmi2SetFMUstate", "refused: no state given");
-    memcpy(&header, state, sizeof header);
-    header_of(&expected);
-    if (memcmp(header.magic, expected.magic, sizeof header.magic) != 0 ||
-            strcmp(header.guid, expected.guid) != 0 || header.values != expected.values ||
-            header.state != expected.state)
-        return refuse(instance, "fmi2SetFMUstate", "refused: the state is of another FMU or "
-                      "build");
-    const unsigned char *bytes = state;
-    memcpy(instance->block.values, bytes + sizeof header, MODEL_VARIABLE_COUNT * sizeof(double));
-    memcpy(instance->block.state, bytes + sizeof header + MODEL_VARIABLE_COUNT * sizeof(double),
-           MODEL.state_size);
-    instance->mode = header.mode;
-    instance->block.time = header.time;
-    instance->time_known = header.time_known;
-    instance->stale = header.stale;
-    instance->built = header.built;
-    memcpy(instance->error, header.error, sizeof instance->error);
-    return fmi2OK;
+    return status(instance_restore(core(c), "fmi2SetFMUstate", state));
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
@@ -568,22 +199,23 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
     (void)c; (void)state;
-    *size = state_bytes();
+    *size = instance_state_bytes();
     return fmi2OK;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[],
                                  size_t size) {
-    if (size < state_bytes()) return refuse(c, "fmi2SerializeFMUstate", "the buffer is too small");
-    memcpy(bytes, state, state_bytes());
+    if (size < instance_state_bytes())
+        return refuse(c, "fmi2SerializeFMUstate", "the buffer is too small");
+    memcpy(bytes, state, instance_state_bytes());
     return fmi2OK;
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
                                    fmi2FMUstate *state) {
-    if (size != state_bytes())
+    if (size != instance_state_bytes())
         return refuse(c, "fmi2DeSerializeFMUstate", "the bytes are no state of this FMU");
-    unsigned char *copy = malloc(size);
+    void *copy = malloc(size);
     if (copy == NULL) return refuse(c, "fmi2DeSerializeFMUstate", "out of memory");
     memcpy(copy, bytes, size);
     *state = copy;  /* a new state: *state holds nothing of ours on entry */

@@ -32,7 +32,7 @@ from xml.etree import ElementTree
 
 import fmpy
 
-from ..core.errors import BuildError, ConfigurationError, unknown_name
+from ..core.errors import BuildError, unknown_name
 from .fmu_build import (FMUS_DIR, PackageFmus, default_fmu_dir, ensure_fmus, identifiers,
                         stamp, stamped)
 from .host_loader import compiler
@@ -44,23 +44,27 @@ COMPONENTS_NATIVE_DIR = FMUS_DIR.parent / "components" / "native"
 NATIVE = {
     "CompliantSurface": ("compliant_surface_fmu", ["compliant_surface"]),
 }
-RUNTIME = ("fmi2_block.c", "block.h")
-PLATFORM = "linux64"
+#: The runtime of fmus/native every native FMU compiles, and its FMI layer per version.
+RUNTIME = ("block.h", "block.c", "instance.h", "instance.c")
+FMI_LAYER = {2: "fmi2_block.c", 3: "fmi3_block.c"}
+PLATFORMS = {2: "linux64", 3: "x86_64-linux"}
 GENERATION_TOOL = "manipulator-cosim native (C)"
 CAUSALITIES = {"parameter": "PARAMETER", "input": "INPUT", "output": "OUTPUT"}
 
 
-def native_fmu_dir() -> Path:
-    """Where native FMUs are built by default: ``native`` under the FMI 2.0 folder."""
-    return default_fmu_dir(2) / "native"
+def native_fmu_dir(fmi_version: int = 2) -> Path:
+    """Where native FMUs are built by default: ``native`` under the folder of that FMI
+    version's pythonfmu builds."""
+    return default_fmu_dir(fmi_version) / "native"
 
 
-def sources(identifier: str) -> List[Path]:
-    """Every C source and header of the native FMU ``identifier``."""
+def sources(identifier: str, fmi_version: int = 2) -> List[Path]:
+    """Every C source and header of the native FMU ``identifier`` as FMI ``fmi_version``."""
     if identifier not in NATIVE:
         raise unknown_name("native FMU", identifier, NATIVE)
     script, models = NATIVE[identifier]
-    files = [NATIVE_DIR / name for name in RUNTIME] + [NATIVE_DIR / f"{script}.c"]
+    files = [NATIVE_DIR / name for name in (*RUNTIME, FMI_LAYER[fmi_version])]
+    files.append(NATIVE_DIR / f"{script}.c")
     for model in models:
         files += [COMPONENTS_NATIVE_DIR / f"{model}.c", COMPONENTS_NATIVE_DIR / f"{model}.h"]
     return files
@@ -76,13 +80,18 @@ def _c_number(text: Optional[str], default: float) -> str:
 
 
 def variables_header(model_description: Path) -> str:
-    """``<id>_variables.h``: the GUID and the table of variables of the pythonfmu build's
-    model description (only Real parameters, inputs and outputs: what the native runtime
-    supports; anything else is a :class:`BuildError`)."""
+    """``<id>_variables.h``: the GUID (FMI 3.0: the instantiation token), the value
+    reference of FMI 3.0's independent variable ``time`` (-1 in FMI 2.0) and the table of
+    variables of the pythonfmu build's model description (only Real / Float64
+    parameters, inputs and outputs: what the native runtime supports; anything else is a
+    :class:`BuildError`)."""
     description = fmpy.read_model_description(str(model_description))
-    rows = []
+    rows, time_reference = [], -1
     for variable in description.modelVariables:
-        if variable.type != "Real" or variable.causality not in CAUSALITIES:
+        if variable.causality == "independent" and variable.name == "time":
+            time_reference = variable.valueReference
+            continue
+        if variable.type not in ("Real", "Float64") or variable.causality not in CAUSALITIES:
             raise BuildError(f"{description.modelName}: variable {variable.name} "
                              f"({variable.type} {variable.causality}) is not supported by the "
                              f"native runtime (Real parameters, inputs and outputs only)")
@@ -98,6 +107,7 @@ def variables_header(model_description: Path) -> str:
         "#include <stddef.h>",
         '#include "block.h"',
         f'const char MODEL_GUID[] = "{description.guid}";',
+        f"const long MODEL_TIME_REFERENCE = {time_reference};",
         "const Variable MODEL_VARIABLES[] = {", *rows, "};",
         "const size_t MODEL_VARIABLE_COUNT = sizeof MODEL_VARIABLES / sizeof MODEL_VARIABLES[0];",
         ""])
@@ -111,10 +121,25 @@ def native_model_description(text: bytes) -> bytes:
     return ElementTree.tostring(root, encoding="UTF-8", xml_declaration=True)
 
 
-def source_hash(identifier: str, python_build: Path) -> str:
+def build_description(identifier: str, files: Iterable[str]) -> str:
+    """FMI 3.0's ``sources/buildDescription.xml``: the C files to compile (C99, the headers
+    beside them; the FMI headers come from the building tool) and the maths library."""
+    root = ElementTree.Element("fmiBuildDescription", fmiVersion="3.0")
+    configuration = ElementTree.SubElement(root, "BuildConfiguration",
+                                           modelIdentifier=identifier)
+    file_set = ElementTree.SubElement(configuration, "SourceFileSet", language="C99")
+    for name in files:
+        ElementTree.SubElement(file_set, "SourceFile", name=name)
+    ElementTree.SubElement(file_set, "IncludeDirectory", name=".")
+    ElementTree.SubElement(configuration, "Library", name="m", external="true")
+    ElementTree.indent(root)
+    return ElementTree.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
+
+
+def source_hash(identifier: str, python_build: Path, fmi_version: int = 2) -> str:
     """SHA-256 of the C sources, the pythonfmu build's model description and the compiler."""
     digest = hashlib.sha256(str(compiler()).encode() + b"\0")
-    for path in sources(identifier):
+    for path in sources(identifier, fmi_version):
         digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
     with zipfile.ZipFile(python_build) as archive:
         digest.update(archive.read("modelDescription.xml"))
@@ -122,12 +147,13 @@ def source_hash(identifier: str, python_build: Path) -> str:
 
 
 def build_native(identifier: str, out: Optional[Path] = None,
-                 python_build: Optional[Path] = None) -> Path:
-    """Build the native FMU ``identifier`` into ``out`` (default :func:`native_fmu_dir`)
-    from the pythonfmu build ``python_build`` (default: built or found current); returns
-    its path. Raises :class:`BuildError` without a C compiler, or when it fails."""
-    out = Path(out) if out is not None else native_fmu_dir()
-    python_build = python_build or ensure_fmus([identifier])[identifier]
+                 python_build: Optional[Path] = None, fmi_version: int = 2) -> Path:
+    """Build the native FMU ``identifier`` as FMI ``fmi_version`` into ``out`` (default
+    :func:`native_fmu_dir`) from the pythonfmu build ``python_build`` of that version
+    (default: built or found current); returns its path. Raises :class:`BuildError`
+    without a C compiler, or when it fails."""
+    out = Path(out) if out is not None else native_fmu_dir(fmi_version)
+    python_build = python_build or ensure_fmus([identifier], fmi_version=fmi_version)[identifier]
     cc = compiler()
     if cc is None:
         raise BuildError("no C compiler found (cc, gcc or clang): native FMUs need one")
@@ -137,17 +163,21 @@ def build_native(identifier: str, out: Optional[Path] = None,
         folder = Path(temp)
         source_dir = folder / "sources"
         source_dir.mkdir()
-        for path in sources(identifier):
+        for path in sources(identifier, fmi_version):
             shutil.copy2(path, source_dir / path.name)
         with zipfile.ZipFile(python_build) as archive:
             description = archive.read("modelDescription.xml")
         (folder / "modelDescription.xml").write_bytes(native_model_description(description))
         (source_dir / f"{identifier}_variables.h").write_text(
             variables_header(folder / "modelDescription.xml"))
+        c_files = sorted(p.name for p in source_dir.glob("*.c"))
+        if fmi_version == 3:
+            (source_dir / "buildDescription.xml").write_text(
+                build_description(identifier, c_files))
         library = folder / f"{identifier}.so"
         command = [str(cc), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra",
                    "-Werror", "-D_POSIX_C_SOURCE=200809L", f"-I{headers}", f"-I{source_dir}",
-                   "-o", str(library)] + [str(p) for p in sorted(source_dir.glob("*.c"))] + ["-lm"]
+                   "-o", str(library)] + [str(source_dir / n) for n in c_files] + ["-lm"]
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:
             raise BuildError(f"compiling the native {identifier} failed:\n{result.stderr}")
@@ -155,28 +185,31 @@ def build_native(identifier: str, out: Optional[Path] = None,
         temporary = target.with_suffix(".fmu.tmp")
         with zipfile.ZipFile(temporary, "w", zipfile.ZIP_DEFLATED) as archive:
             archive.write(folder / "modelDescription.xml", "modelDescription.xml")
-            archive.write(library, f"binaries/{PLATFORM}/{identifier}.so")
+            archive.write(library, f"binaries/{PLATFORMS[fmi_version]}/{identifier}.so")
             for path in sorted(source_dir.iterdir()):
                 archive.write(path, f"sources/{path.name}")
         temporary.replace(target)
-    stamp(target, source_hash(identifier, python_build))
+    stamp(target, source_hash(identifier, python_build, fmi_version))
     return target
 
 
 def ensure_native(names: Optional[Iterable[str]] = None, out: Optional[Path] = None,
-                  force: bool = False, report=None,
-                  python_dir: Optional[Path] = None) -> Dict[str, Path]:
-    """Build every native FMU of ``names`` (default: all of :data:`NATIVE`) that is missing
-    or stale, from the pythonfmu builds in ``python_dir`` (default: the default folder);
-    ``report(identifier, built)`` per FMU. Returns the paths."""
-    out = Path(out) if out is not None else native_fmu_dir()
+                  force: bool = False, report=None, python_dir: Optional[Path] = None,
+                  fmi_version: int = 2) -> Dict[str, Path]:
+    """Build every native FMU of ``names`` (default: all of :data:`NATIVE`) as FMI
+    ``fmi_version`` that is missing or stale, into ``out`` (default
+    :func:`native_fmu_dir`), from the pythonfmu builds of that version in ``python_dir``
+    (default: their default folder); ``report(identifier, built)`` per FMU. Returns the
+    paths."""
+    out = Path(out) if out is not None else native_fmu_dir(fmi_version)
     paths = {}
     for identifier in (list(NATIVE) if names is None else names):
-        python_build = ensure_fmus([identifier], python_dir)[identifier]
+        python_build = ensure_fmus([identifier], python_dir,
+                                   fmi_version=fmi_version)[identifier]
         target = out / f"{identifier}.fmu"
-        current = stamped(target, source_hash(identifier, python_build))
+        current = stamped(target, source_hash(identifier, python_build, fmi_version))
         paths[identifier] = target if current and not force else \
-            build_native(identifier, out, python_build)
+            build_native(identifier, out, python_build, fmi_version)
         if report is not None:
             report(identifier, force or not current)
     return paths
@@ -197,17 +230,15 @@ class NativeFmus(PackageFmus):
     def __call__(self, reference: str, fmi_version: int = 2) -> Path:
         if reference not in identifiers():
             return super().__call__(reference, fmi_version)
-        if fmi_version != 2:
-            raise ConfigurationError(
-                f"the native builds are FMI 2.0 so far: {reference} as FMI {fmi_version}.0 "
-                f"exists as the pythonfmu build only (use --build python, or leave out "
-                f"--fmi-version)")
         if reference not in NATIVE:
             self.resolved[reference] = "python"
             return super().__call__(reference, fmi_version)
         self.resolved[reference] = "native"
-        out = self.fmu_dir / "native" if self.fmu_dir is not None else None
-        return ensure_native([reference], out, python_dir=self.fmu_dir)[reference]
+        python_dir = (None if self.fmu_dir is None else
+                      self.fmu_dir if fmi_version == 2 else self.fmu_dir / "fmi3")
+        out = python_dir / "native" if python_dir is not None else None
+        return ensure_native([reference], out, python_dir=python_dir,
+                             fmi_version=fmi_version)[reference]
 
     def note(self) -> str:
         """Which types ran as which build, for the run's notes."""

@@ -61,11 +61,8 @@ def cmd_build(args) -> int:
     if args.native:
         from ..build.fmu_build import identifiers
         from ..build.native_build import NATIVE, ensure_native
-        if version != 2:
-            raise ConfigurationError("build --native: the native FMUs are FMI 2.0 so far; "
-                                     "leave out --fmi-version 3")
         native = out / "native"
-        ensure_native(out=native, force=args.force, python_dir=out,
+        ensure_native(out=native, force=args.force, python_dir=out, fmi_version=version,
                       report=lambda name, built: print(f"{'built  ' if built else 'current'} "
                                                         f"{native / (name + '.fmu')}"))
         missing = [name for name in identifiers() if name not in NATIVE]

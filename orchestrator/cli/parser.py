@@ -58,8 +58,8 @@ def parser() -> argparse.ArgumentParser:
                    help="FMI version to build (default 2; 3 builds with pythonfmu3 into the "
                         "subfolder fmi3)")
     p.add_argument("--native", action="store_true",
-                   help="also build the native C FMUs (FMI 2.0, no Python in the host) of the "
-                        "models that have one, into the subfolder native")
+                   help="also build the native C FMUs (no Python in the host) of the models "
+                        "that have one, as the same FMI version, into the subfolder native")
     p.set_defaults(func=commands.cmd_build)
     p = sub.add_parser("validate", help="validate FMUs: what would stop them running in our "
                                         "master, fmpy, fmutool -check, and our conventions "

@@ -57,11 +57,15 @@ def test_the_native_build_resolves_native_files_and_a_swap_by_type_name_too(buil
     assert generation_tool(swapped.interfaces["surface"].path) == GENERATION_TOOL
 
 
-def test_native_as_fmi3_is_refused_naming_the_way_out(built_fmus, capsys):
-    assert main(["run", "surface-probe", "--build", "native", "--fmi-version", "3",
-                 "--quiet"]) == 2
-    error = capsys.readouterr().err
-    assert "the native builds are FMI 2.0 so far" in error and "--build python" in error
+def test_native_as_fmi3_gives_the_pythonfmu3_runs_numbers(built_fmus, tmp_path):
+    for build in BUILDS:
+        assert main(["run", "surface-probe", "--build", build, "--fmi-version", "3", "--stop",
+                     "0.5", "--quiet", "--out", str(tmp_path / build)]) == 0
+    python, native = (read_csv(tmp_path / b / "results.csv") for b in BUILDS)
+    assert np.allclose(native.data, python.data, rtol=RTOL, atol=1e-15)
+    summary = json.loads((tmp_path / "native" / "summary.json").read_text())
+    assert summary["fmi_versions"] == {"trajectory": "3.0", "surface": "3.0"}
+    assert summary["notes"][0].startswith("native build: CompliantSurface;")
 
 
 def test_an_ssp_export_carries_the_native_fmus(built_fmus, tmp_path):

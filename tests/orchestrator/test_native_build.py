@@ -1,6 +1,7 @@
-"""Native C builds (issue 17, begun with CompliantSurface): the same model description as
-the pythonfmu build, the same results within 1e-12, the same messages for bad parameters,
-and a host with no environment at all."""
+"""Native C builds (issue 17), FMI 2.0 and 3.0: the same model description as the
+pythonfmu build, sources that compile elsewhere, and, with CompliantSurface, the runtime:
+the same results within 1e-12, the same messages for bad parameters, the state machine,
+saved state and a host with no environment at all."""
 from __future__ import annotations
 
 import subprocess
@@ -10,9 +11,10 @@ import zipfile
 import fmpy
 import numpy as np
 import pytest
+from fmpy.model_description import read_build_description
 
 from orchestrator.build.host_loader import compiler
-from orchestrator.build.native_build import GENERATION_TOOL, NATIVE
+from orchestrator.build.native_build import GENERATION_TOOL, NATIVE, PLATFORMS
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
 
@@ -24,20 +26,49 @@ pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 RTOL, ATOL = 1e-12, 1e-15
 
 
+@pytest.mark.parametrize("version", [2, 3])
 @pytest.mark.parametrize("name", list(NATIVE))
-def test_the_model_description_is_the_pythonfmu_builds(native_builds, name):
-    python, native = native_builds[name]
+def test_the_model_description_is_the_pythonfmu_builds(native_builds, native_builds3, name,
+                                                       version):
+    python, native = (native_builds if version == 2 else native_builds3)[name]
     assert described(native) == described(python)
     ours, theirs = (fmpy.read_model_description(str(p)) for p in (native, python))
     assert ours.guid == theirs.guid and ours.generationTool == GENERATION_TOOL
+    assert ours.fmiVersion == theirs.fmiVersion == f"{version}.0"
     assert ours.coSimulation.canGetAndSetFMUstate and ours.coSimulation.canSerializeFMUstate
     assert [(u.variable.name, [d.name for d in u.dependencies or []])
             for u in ours.outputs] == [(u.variable.name, [d.name for d in u.dependencies or []])
                                        for u in theirs.outputs]
     with zipfile.ZipFile(native) as archive:
         names = archive.namelist()
-    assert f"binaries/linux64/{name}.so" in names
-    assert f"sources/{name}_variables.h" in names and "sources/fmi2_block.c" in names
+    assert f"binaries/{PLATFORMS[version]}/{name}.so" in names
+    assert f"sources/{name}_variables.h" in names and f"sources/fmi{version}_block.c" in names
+    if version == 3:  # what fmpy needs to compile it elsewhere
+        configuration, = read_build_description(str(native))
+        assert configuration.modelIdentifier == name
+        files = configuration.sourceFileSets[0].sourceFiles
+        assert sorted(files) == sorted(n[len("sources/"):] for n in names
+                                       if n.startswith("sources/") and n.endswith(".c"))
+
+
+@pytest.mark.slow
+def test_an_fmi3_build_compiles_from_its_sources_with_fmpy(native_builds3, tmp_path):
+    """fmpy's build_platform_binary (CMake) builds the binary from sources/ and the
+    buildDescription.xml alone; the result runs as the shipped one."""
+    from fmpy.build import build_platform_binary
+
+    native = native_builds3["CompliantSurface"][1]
+    folder = tmp_path / "unzipped"
+    with zipfile.ZipFile(native) as archive:
+        archive.extractall(folder, [n for n in archive.namelist()
+                                    if not n.startswith("binaries/")])
+    (tmp_path / "build").mkdir()
+    build_platform_binary(folder, build_dir=tmp_path / "build")
+    assert (folder / "binaries" / PLATFORMS[3] / "CompliantSurface.so").is_file()
+    start = {"x[1]": 1.002}
+    rebuilt, shipped = (fmpy.simulate_fmu(str(p), stop_time=0.01, output_interval=0.001,
+                                          start_values=start) for p in (folder, native))
+    assert rebuilt["f[1]"][-1] == shipped["f[1]"][-1] == pytest.approx(200.0, rel=1e-12)
 
 
 def test_compliant_surface_gives_the_pythonfmu_builds_numbers(native_builds):

@@ -1,0 +1,70 @@
+/* The functions of block.h (FMI-independent; see there). */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "block.h"
+
+int block_index(const Block *block, const char *name) {
+    for (size_t i = 0; i < block->count; i++)
+        if (strcmp(block->variables[i].name, name) == 0) return (int)i;
+    return -1;
+}
+
+double block_value(const Block *block, const char *name) {
+    return block->values[block_index(block, name)];
+}
+
+void block_set(Block *block, const char *name, double value) {
+    block->values[block_index(block, name)] = value;
+}
+
+int block_invalid(Block *block, const char *format, ...) {
+    va_list arguments;
+    va_start(arguments, format);
+    vsnprintf(block->error, block->error_size, format, arguments);
+    va_end(arguments);
+    return -1;
+}
+
+void block_repr(double value, char *out, size_t size) {
+    if (isnan(value)) { snprintf(out, size, "nan"); return; }
+    if (isinf(value)) { snprintf(out, size, value > 0 ? "inf" : "-inf"); return; }
+    if (value == floor(value) && fabs(value) < 1e16) {  /* Python: "1.0", "1e+16" */
+        snprintf(out, size, "%.1f", value);
+        return;
+    }
+    for (int digits = 1; digits <= 17; digits++) {  /* the shortest that reads back */
+        snprintf(out, size, "%.*g", digits, value);
+        if (strtod(out, NULL) == value) return;
+    }
+}
+
+static int unusual(double value) {
+    return value != 0.0 && (!isfinite(value) || fabs(value) < 1e-100 || fabs(value) > 1e100);
+}
+
+void block_context(const Block *block, char *out, size_t size) {
+    int shown[64], count = 0, far = 0;
+    for (size_t i = 0; i < block->count && count < 64; i++)
+        if (block->variables[i].causality != OUTPUT && unusual(block->values[i]))
+            shown[count++] = (int)i, far = 1;
+    if (!far) {
+        for (size_t i = 0; i < block->count && count < 64; i++)
+            if (block->variables[i].causality == INPUT) shown[count++] = (int)i;
+        for (size_t i = 0; i < block->count && count < 64; i++)
+            if (block->variables[i].causality == PARAMETER &&
+                    block->values[i] != block->variables[i].start)
+                shown[count++] = (int)i;
+    }
+    if (count == 0) { snprintf(out, size, "with the default parameters"); return; }
+    size_t used = (size_t)snprintf(out, size, "%s: ", far ?
+        "values far outside the usual range" : "inputs and parameters set");
+    for (int k = 0; k < count && k < 8 && used < size; k++)
+        used += (size_t)snprintf(out + used, size - used, "%s%s = %.6g", k ? ", " : "",
+                                 block->variables[shown[k]].name,
+                                 block->values[shown[k]]);
+    if (count > 8 && used < size) snprintf(out + used, size - used, ", ...");
+}

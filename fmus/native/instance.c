@@ -1,0 +1,365 @@
+/* One instance of a native FMU, FMI-independent (see instance.h). */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "instance.h"
+
+#define ERROR_SIZE 1024
+
+Instance *instance_new(const char *name, const char *fmi, ErrorLogger log, void *host) {
+    Instance *instance = calloc(1, sizeof *instance);
+    double *values = calloc(MODEL_VARIABLE_COUNT, sizeof *values);
+    void *state = calloc(1, MODEL.state_size ? MODEL.state_size : 1);
+    char *error = calloc(1, ERROR_SIZE);
+    char *copy = malloc(strlen(name) + 1);
+    if (!instance || !values || !state || !error || !copy) {
+        free(instance); free(values); free(state); free(error); free(copy);
+        return NULL;
+    }
+    strcpy(copy, name);
+    instance->name = copy;
+    instance->fmi = fmi;
+    instance->log = log;
+    instance->host = host;
+    instance->block = (Block){.variables = MODEL_VARIABLES, .count = MODEL_VARIABLE_COUNT,
+                              .values = values, .state = state, .error = error,
+                              .error_size = ERROR_SIZE};
+    instance_reset(instance);
+    return instance;
+}
+
+void instance_free(Instance *instance) {
+    if (instance == NULL) return;
+    free(instance->block.values);
+    free(instance->block.state);
+    free(instance->block.error);
+    free(instance->name);
+    free(instance);
+}
+
+void instance_reset(Instance *instance) {
+    for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++)
+        instance->block.values[i] = MODEL_VARIABLES[i].start;
+    memset(instance->block.state, 0, MODEL.state_size ? MODEL.state_size : 1);
+    instance->mode = INSTANTIATED;
+    instance->error[0] = '\0';
+    instance->block.time = 0.0;
+    instance->time_known = instance->built = 0;
+    instance->stale = 1;
+}
+
+/* ------------------------------------------------------------------ logging */
+/* The message goes formatted, as the logger's message argument (hosts differ in whether
+ * they format it again; ours never holds a '%'). */
+void instance_log(Instance *instance, const char *format, ...) {
+    char message[2300], line[2400];
+    va_list arguments;
+    va_start(arguments, format);
+    vsnprintf(message, sizeof message, format, arguments);
+    va_end(arguments);
+    snprintf(line, sizeof line, "%s: %s", instance->name, message);
+    instance->log(instance->host, instance->name, line);
+}
+
+int instance_refuse(Instance *instance, const char *call, const char *reason) {
+    if (instance->error[0] == '\0')
+        snprintf(instance->error, sizeof instance->error, "%s: %s", call, reason);
+    instance_log(instance, "%s: %s", call, reason);
+    return -1;
+}
+
+static const char *state_text(enum Mode mode) {
+    switch (mode) {
+    case INSTANTIATED: return "before initialisation (the instance is instantiated)";
+    case INITIALIZATION: return "in initialization mode";
+    case STEPPING: return "after initialisation (the instance is in step mode)";
+    default: return "after terminate";
+    }
+}
+
+/* A call in the wrong state (fmus/block.py, _refuse_in_state). */
+static int refuse_in_state(Instance *instance, const char *call, const char *allowed) {
+    char reason[320];
+    snprintf(reason, sizeof reason, "not allowed %s; %s", state_text(instance->mode), allowed);
+    return instance_refuse(instance, call, reason);
+}
+
+/* A hook's failure: the message it reported becomes the failure of the instance. */
+static int hook_failed(Instance *instance, const char *call) {
+    snprintf(instance->error, sizeof instance->error, "%s: %s", call, instance->block.error);
+    instance_log(instance, "%s", instance->error);
+    return -1;
+}
+
+/* ------------------------------------------------------------------ the model */
+/* The parameter ranges of the model description (fmus/block.py, _check_parameter_ranges). */
+static int check_parameters(Instance *instance) {
+    Block *block = &instance->block;
+    for (size_t i = 0; i < block->count; i++) {
+        const Variable *v = &block->variables[i];
+        double value = block->values[i];
+        if (v->causality != PARAMETER) continue;
+        if (!isfinite(value) || value < v->minimum || value > v->maximum) {
+            char text[64];
+            block_repr(value, text, sizeof text);
+            return block_invalid(block, "parameter %s = %s is out of range: allowed [%g, %g]"
+                                 "%s%s", v->name, text, v->minimum, v->maximum,
+                                 v->unit[0] ? " " : "", v->unit);
+        }
+    }
+    return 0;
+}
+
+/* Outputs all or nothing: on a failure (or a non-finite output) the last values stay. */
+static int evaluate(Instance *instance) {
+    Block *block = &instance->block;
+    double saved[MODEL_VARIABLE_COUNT];
+    memcpy(saved, block->values, sizeof saved);
+    int status = MODEL.compute_outputs(block);
+    for (size_t i = 0; status == 0 && i < block->count; i++)
+        if (block->variables[i].causality == OUTPUT && !isfinite(block->values[i])) {
+            char context[1024];
+            block_context(block, context, sizeof context);
+            status = block_invalid(block, "output %s = %g is not finite (%s)",
+                                   block->variables[i].name, block->values[i], context);
+        }
+    if (status != 0) {
+        for (size_t i = 0; i < block->count; i++)
+            if (block->variables[i].causality == OUTPUT) block->values[i] = saved[i];
+        return -1;
+    }
+    instance->stale = 0;
+    return 0;
+}
+
+/* fmus/block.py, _refresh: the model (re)built if a parameter changed, then the outputs. */
+static int refresh(Instance *instance) {
+    if (!instance->built) {
+        if (check_parameters(instance) != 0 || MODEL.build(&instance->block) != 0) return -1;
+        instance->built = 1;
+    }
+    return evaluate(instance);
+}
+
+/* ------------------------------------------------------------------ life cycle */
+/* A life-cycle call: to mode ``to`` if ``allowed_now``, else refused in its state. */
+static int transition(Instance *instance, const char *call, int allowed_now, enum Mode to,
+                      const char *allowed) {
+    if (!allowed_now) return refuse_in_state(instance, call, allowed);
+    instance->mode = to;
+    return 0;
+}
+
+int instance_start_at(Instance *instance, const char *call, double start,
+                      const char *allowed) {
+    if (instance->mode != INSTANTIATED) return refuse_in_state(instance, call, allowed);
+    if (!isfinite(start)) return instance_refuse(instance, call, "the start time is not finite");
+    instance->block.time = start;
+    instance->time_known = 1;
+    return 0;
+}
+
+int instance_enter_initialization(Instance *instance, const char *call) {
+    return transition(instance, call, instance->mode == INSTANTIATED, INITIALIZATION,
+                      "it is allowed once, after instantiation");
+}
+
+int instance_exit_initialization(Instance *instance, const char *call) {
+    char allowed[128];
+    snprintf(allowed, sizeof allowed, "it is allowed once, after %sEnterInitializationMode",
+             instance->fmi);
+    if (transition(instance, call, instance->mode == INITIALIZATION, STEPPING, allowed) != 0)
+        return -1;
+    if (instance->error[0] == '\0' && refresh(instance) != 0) return hook_failed(instance, call);
+    return 0;
+}
+
+int instance_terminate(Instance *instance, const char *call) {
+    char allowed[128];
+    snprintf(allowed, sizeof allowed, "it is allowed once, after %sEnterInitializationMode",
+             instance->fmi);
+    return transition(instance, call,
+                      instance->mode == INITIALIZATION || instance->mode == STEPPING,
+                      TERMINATED, allowed);
+}
+
+/* ------------------------------------------------------------------ values */
+static int position(unsigned int reference) {
+    for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++)
+        if (MODEL_VARIABLES[i].reference == reference) return (int)i;
+    return -1;
+}
+
+int instance_get(Instance *instance, const char *call, const char *noun,
+                 const unsigned int references[], size_t n, double values[]) {
+    if (instance->stale && instance->mode != INSTANTIATED && instance->error[0] == '\0' &&
+            refresh(instance) != 0)
+        return hook_failed(instance, call);
+    for (size_t k = 0; k < n; k++) {
+        if ((long)references[k] == MODEL_TIME_REFERENCE) {
+            values[k] = instance->block.time;
+            continue;
+        }
+        int i = position(references[k]);
+        if (i < 0) {
+            char reason[128];
+            snprintf(reason, sizeof reason, "value reference(s) [%u] are not %s variables of "
+                     "this FMU", references[k], noun);
+            values[k] = 0.0;
+            return instance_refuse(instance, call, reason);
+        }
+        values[k] = instance->block.values[i];
+    }
+    return 0;
+}
+
+int instance_set(Instance *instance, const char *call, const char *noun,
+                 const unsigned int references[], size_t n, const double values[]) {
+    if (instance->mode == TERMINATED)
+        return instance_refuse(instance, call, "not allowed after terminate; a value can be "
+                               "set only before terminate");
+    for (size_t k = 0; k < n; k++) {
+        int i = position(references[k]);
+        char reason[160];
+        if (i < 0 || MODEL_VARIABLES[i].causality == OUTPUT) {
+            snprintf(reason, sizeof reason, "value reference %u is no %s parameter or input "
+                     "of this FMU", references[k], noun);
+            return instance_refuse(instance, call, reason);
+        }
+        if (MODEL_VARIABLES[i].causality == PARAMETER && instance->mode == STEPPING) {
+            char named[160];
+            snprintf(reason, sizeof reason, "parameter %s is fixed: it cannot change after "
+                     "initialisation", MODEL_VARIABLES[i].name);
+            snprintf(named, sizeof named, "%sSet(%s)", instance->fmi, MODEL_VARIABLES[i].name);
+            return instance_refuse(instance, named, reason);
+        }
+        instance->block.values[i] = values[k];
+        if (MODEL_VARIABLES[i].causality == PARAMETER) instance->built = 0;
+        instance->stale = 1;
+    }
+    return 0;
+}
+
+int instance_no_variables(Instance *instance, const char *call, const char *noun,
+                          const unsigned int references[], size_t n, int get) {
+    char reason[160];
+    if (n == 0) return 0;
+    if (get)
+        snprintf(reason, sizeof reason, "value reference(s) [%u] are not %s variables of "
+                 "this FMU", references[0], noun);
+    else
+        snprintf(reason, sizeof reason, "value reference %u is no %s parameter or input of "
+                 "this FMU", references[0], noun);
+    return instance_refuse(instance, call, reason);
+}
+
+/* ------------------------------------------------------------------ step */
+/* Why a step from t by h is not allowed now ("" if it is): fmus/block.py, _step_refusal. */
+static void step_refusal(const Instance *instance, double t, double h, char *reason,
+                         size_t size) {
+    double time = instance->block.time;
+    if (instance->mode != STEPPING)
+        snprintf(reason, size, "not allowed %s; a step is allowed after "
+                 "%sExitInitializationMode and before %sTerminate",
+                 state_text(instance->mode), instance->fmi, instance->fmi);
+    else if (!(isfinite(h) && h > 0.0))
+        snprintf(reason, size, "the communication step size %g s is not finite and > 0", h);
+    else if (!isfinite(t))
+        snprintf(reason, size, "the current communication point %g s is not finite", t);
+    else if (instance->time_known && fabs(t - time) > 1e-9 * fmax(fmax(fabs(t), fabs(time)), h))
+        snprintf(reason, size, "the current communication point t = %.17g s is not where the "
+                 "previous step ended (%.17g s): FMI requires the previous point plus the "
+                 "step size, and this FMU cannot go back or skip ahead", t, time);
+    else
+        reason[0] = '\0';
+}
+
+int instance_step(Instance *instance, double t, double h) {
+    char call[64], reason[512];
+    snprintf(call, sizeof call, "%sDoStep at t = %.9g s", instance->fmi, t);
+    if (instance->error[0] != '\0') {
+        instance_log(instance, "refused %s after an earlier error (%s)", call, instance->error);
+        return -1;
+    }
+    step_refusal(instance, t, h, reason, sizeof reason);
+    if (reason[0] != '\0') return instance_refuse(instance, call, reason);
+    /* the order of fmus/block.py, _step */
+    if ((!instance->built || (MODEL.commits_sample && instance->stale)) && refresh(instance) != 0)
+        return hook_failed(instance, call);
+    if (MODEL.advance != NULL && MODEL.advance(&instance->block, t, h) != 0)
+        return hook_failed(instance, call);
+    instance->block.time = t + h;
+    instance->time_known = 1;
+    if (!(MODEL.memoryless && !instance->stale) && evaluate(instance) != 0)
+        return hook_failed(instance, call);
+    if (MODEL.stepped != NULL && MODEL.stepped(&instance->block) != 0)
+        return hook_failed(instance, call);
+    return 0;
+}
+
+/* ------------------------------------------------------------------ saved state */
+/* Everything that defines the instance's future (fmus/block.py: values, the model's
+ * state, the time, the mode, the failure, the stale and built flags), after a header
+ * naming the GUID and the sizes (a state of another FMU or build is refused). */
+typedef struct {
+    char magic[16];  /* "mcosim-state-1" */
+    char guid[64];
+    size_t values, state;  /* counts: doubles, bytes */
+    enum Mode mode;
+    double time;
+    int time_known, stale, built;
+    char error[2048];
+} StateHeader;
+
+size_t instance_state_bytes(void) {
+    return sizeof(StateHeader) + MODEL_VARIABLE_COUNT * sizeof(double) + MODEL.state_size;
+}
+
+static void header_of(StateHeader *header) {
+    memset(header, 0, sizeof *header);
+    strcpy(header->magic, "mcosim-state-1");
+    snprintf(header->guid, sizeof header->guid, "%s", MODEL_GUID);
+    header->values = MODEL_VARIABLE_COUNT;
+    header->state = MODEL.state_size;
+}
+
+void instance_save(const Instance *instance, void *bytes) {
+    StateHeader header;
+    header_of(&header);
+    header.mode = instance->mode;
+    header.time = instance->block.time;
+    header.time_known = instance->time_known;
+    header.stale = instance->stale;
+    header.built = instance->built;
+    memcpy(header.error, instance->error, sizeof header.error);
+    unsigned char *out = bytes;
+    memcpy(out, &header, sizeof header);
+    memcpy(out + sizeof header, instance->block.values, MODEL_VARIABLE_COUNT * sizeof(double));
+    memcpy(out + sizeof header + MODEL_VARIABLE_COUNT * sizeof(double), instance->block.state,
+           MODEL.state_size);
+}
+
+int instance_restore(Instance *instance, const char *call, const void *bytes) {
+    StateHeader header, expected;
+    if (bytes == NULL) return instance_refuse(instance, call, "refused: no state given");
+    memcpy(&header, bytes, sizeof header);
+    header_of(&expected);
+    if (memcmp(header.magic, expected.magic, sizeof header.magic) != 0 ||
+            strcmp(header.guid, expected.guid) != 0 || header.values != expected.values ||
+            header.state != expected.state)
+        return instance_refuse(instance, call, "refused: the state is of another FMU or build");
+    const unsigned char *in = bytes;
+    memcpy(instance->block.values, in + sizeof header, MODEL_VARIABLE_COUNT * sizeof(double));
+    memcpy(instance->block.state, in + sizeof header + MODEL_VARIABLE_COUNT * sizeof(double),
+           MODEL.state_size);
+    instance->mode = header.mode;
+    instance->block.time = header.time;
+    instance->time_known = header.time_known;
+    instance->stale = header.stale;
+    instance->built = header.built;
+    memcpy(instance->error, header.error, sizeof instance->error);
+    return 0;
+}
