@@ -68,6 +68,12 @@ int block_index(const Block *block, const char *name);
 double block_value(const Block *block, const char *name);
 void block_set(Block *block, const char *name, double value);
 
+/* The inputs ``names`` (``count`` of them) into ``values``, refusing NaN and Inf as
+ * fmus/block.py's finite_input does, in its words ("input x_d = nan is not finite"),
+ * for the first one that is not finite. Returns 0, or -1 with the error reported. */
+int block_finite_inputs(Block *block, const char *const names[], size_t count,
+                        double values[]);
+
 /* Report an invalid value: the instance fails with this message (printf format), which
  * the FMI layer logs with status Error. Returns -1 for ``return block_invalid(...)``. */
 int block_invalid(Block *block, const char *format, ...);

@@ -65,6 +65,19 @@ void block_repr(double value, char *out, size_t size) {
     }
 }
 
+int block_finite_inputs(Block *block, const char *const names[], size_t count,
+                        double values[]) {
+    for (size_t i = 0; i < count; i++) {
+        values[i] = block_value(block, names[i]);
+        if (!isfinite(values[i])) {
+            char text[8];
+            block_repr(values[i], text, sizeof text);
+            return block_invalid(block, "input %s = %s is not finite", names[i], text);
+        }
+    }
+    return 0;
+}
+
 static int unusual(double value) {
     return value != 0.0 && (!isfinite(value) || fabs(value) < 1e-100 || fabs(value) > 1e100);
 }
