@@ -179,13 +179,19 @@ static int evaluate(Instance *instance) {
     double saved[MODEL_VARIABLE_COUNT];
     memcpy(saved, block->values, sizeof saved);
     int status = MODEL.compute_outputs(block);
+    size_t bad = 0, first = 0;  /* the non-finite outputs, the first of them */
     for (size_t i = 0; status == 0 && i < block->count; i++)
-        if (block->variables[i].causality == OUTPUT && !isfinite(block->values[i])) {
-            char context[1024];
-            block_context(block, context, sizeof context);
-            status = block_invalid(block, "output %s = %g is not finite (%s)",
-                                   block->variables[i].name, block->values[i], context);
-        }
+        if (block->variables[i].causality == OUTPUT && !isfinite(block->values[i]) &&
+                bad++ == 0)
+            first = i;
+    if (bad > 0) {  /* fmus/block.py, _evaluate_outputs: the value as Python writes it */
+        char value[8], more[40] = "", context[1024];
+        block_repr(block->values[first], value, sizeof value);
+        if (bad > 1) snprintf(more, sizeof more, " (and %zu more)", bad - 1);
+        block_context(block, context, sizeof context);
+        status = block_invalid(block, "output %s = %s is not finite%s (%s)",
+                               block->variables[first].name, value, more, context);
+    }
     if (status != 0) {
         for (size_t i = 0; i < block->count; i++)
             if (block->variables[i].causality == OUTPUT) block->values[i] = saved[i];
