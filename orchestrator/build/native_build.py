@@ -42,6 +42,8 @@ COMPONENTS_NATIVE_DIR = FMUS_DIR.parent / "components" / "native"
 #: components/native, without the extension).
 NATIVE = {
     "CompliantSurface": ("compliant_surface_fmu", ["compliant_surface"]),
+    "TipPDController": ("tip_pd_fmu", ["tip_pd"]),
+    "HubPDController": ("hub_pd_fmu", ["hub_pd"]),
 }
 RUNTIME = ("fmi2_block.c", "block.h")
 PLATFORM = "linux64"
