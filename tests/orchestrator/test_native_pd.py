@@ -163,7 +163,7 @@ def test_flexlink_hubpd_with_the_native_hub_pd_is_the_python_run(native_builds):
 
 @pytest.mark.slow
 def test_flexlink_pc_with_the_native_tip_pd_is_the_python_run(native_builds):
-    """The whole 20 s of fig. 9's loop (~30 s for the two runs): the PCs act on the
+    """The whole 20 s of fig. 9's loop (~20 s for the two runs): the PCs act on the
     native PD's torque as on the Python one's."""
     runs = scenario_runs("flexlink-pc", "pd", "TipPDController", native_builds)
     assert runs["python"][1] is None and runs["native"][1] is None
