@@ -43,6 +43,8 @@ COMPONENTS_NATIVE_DIR = FMUS_DIR.parent / "components" / "native"
 #: components/native, without the extension).
 NATIVE = {
     "CompliantSurface": ("compliant_surface_fmu", ["compliant_surface"]),
+    "TipPDController": ("tip_pd_fmu", ["tip_pd"]),
+    "HubPDController": ("hub_pd_fmu", ["hub_pd"]),
 }
 #: The runtime of fmus/native every native FMU compiles, and its FMI layer per version.
 RUNTIME = ("block.h", "block.c", "instance.h", "instance.c")
