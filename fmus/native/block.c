@@ -21,6 +21,10 @@ void block_set(Block *block, const char *name, double value) {
     block->values[block_index(block, name)] = value;
 }
 
+int block_choice(const Block *block, const char *name) {
+    return (int)block->values[block_index(block, name)];
+}
+
 int block_invalid(Block *block, const char *format, ...) {
     va_list arguments;
     va_start(arguments, format);
@@ -59,25 +63,44 @@ static int unusual(double value) {
     return value != 0.0 && (!isfinite(value) || fabs(value) < 1e-100 || fabs(value) > 1e100);
 }
 
+/* A string parameter differs from its start when its text is not the start choice. */
+static int changed(const Block *block, size_t i) {
+    const Variable *v = &block->variables[i];
+    if (v->kind == STRING)
+        return strcmp(block->texts + i * BLOCK_TEXT_SIZE, v->choices[(int)v->start]) != 0;
+    return block->values[i] != v->start;
+}
+
+/* One "name = value" of the context, as Python writes the value there: a real with
+ * "%.6g", an integer and a text as repr(). */
+static int context_item(const Block *block, size_t i, char *out, size_t size) {
+    const Variable *v = &block->variables[i];
+    if (v->kind == STRING)
+        return snprintf(out, size, "%s = '%s'", v->name, block->texts + i * BLOCK_TEXT_SIZE);
+    if (v->kind == INTEGER) return snprintf(out, size, "%s = %.0f", v->name, block->values[i]);
+    return snprintf(out, size, "%s = %.6g", v->name, block->values[i]);
+}
+
 void block_context(const Block *block, char *out, size_t size) {
     int shown[64], count = 0, far = 0;
     for (size_t i = 0; i < block->count && count < 64; i++)
-        if (block->variables[i].causality != OUTPUT && unusual(block->values[i]))
+        if (block->variables[i].causality != OUTPUT && block->variables[i].kind == REAL &&
+                unusual(block->values[i]))
             shown[count++] = (int)i, far = 1;
     if (!far) {
         for (size_t i = 0; i < block->count && count < 64; i++)
             if (block->variables[i].causality == INPUT) shown[count++] = (int)i;
         for (size_t i = 0; i < block->count && count < 64; i++)
-            if (block->variables[i].causality == PARAMETER &&
-                    block->values[i] != block->variables[i].start)
+            if (block->variables[i].causality == PARAMETER && changed(block, i))
                 shown[count++] = (int)i;
     }
     if (count == 0) { snprintf(out, size, "with the default parameters"); return; }
     size_t used = (size_t)snprintf(out, size, "%s: ", far ?
         "values far outside the usual range" : "inputs and parameters set");
-    for (int k = 0; k < count && k < 8 && used < size; k++)
-        used += (size_t)snprintf(out + used, size - used, "%s%s = %.6g", k ? ", " : "",
-                                 block->variables[shown[k]].name,
-                                 block->values[shown[k]]);
+    for (int k = 0; k < count && k < 8 && used < size; k++) {
+        if (k > 0) used += (size_t)snprintf(out + used, size - used, ", ");
+        if (used < size) used += (size_t)context_item(block, (size_t)shown[k], out + used,
+                                                      size - used);
+    }
     if (count > 8 && used < size) snprintf(out + used, size - used, ", ...");
 }

@@ -24,12 +24,24 @@
 
 enum Causality { PARAMETER, INPUT, OUTPUT };
 
+/* A variable's type: real (FMI 2.0 Real, 3.0 Float64), integer (Integer, Int32: its value
+ * is kept as a double, exactly) or string (String: a choice parameter, fmus/block.py's
+ * choice_parameter; its value is the text, and the position of the text in ``choices``
+ * once the parameters are checked). */
+enum Kind { REAL, INTEGER, STRING };
+
+/* The longest text a string parameter takes, with its terminating zero. */
+#define BLOCK_TEXT_SIZE 128
+
 typedef struct {
     const char *name;
     unsigned int reference;
     enum Causality causality;
     double start, minimum, maximum;  /* the range: -inf / inf where the XML has none */
     const char *unit;
+    enum Kind kind;
+    const char *const *choices;  /* STRING: the allowed texts, NULL-terminated; the start
+                                  * is choices[start] */
 } Variable;
 
 typedef struct Block Block;
@@ -58,6 +70,7 @@ struct Block {
     size_t count;
     double time;            /* the current communication point [s] (block.py: time) */
     double *values;         /* by position in variables */
+    char *texts;            /* BLOCK_TEXT_SIZE bytes per variable: a STRING's text */
     void *state;            /* the model's, state_size bytes */
     char *error;            /* the failure of the instance, or NULL */
     size_t error_size;
@@ -73,6 +86,10 @@ void block_set(Block *block, const char *name, double value);
  * for the first one that is not finite. Returns 0, or -1 with the error reported. */
 int block_finite_inputs(Block *block, const char *const names[], size_t count,
                         double values[]);
+
+/* The position in its choices of the string parameter ``name`` (valid once the
+ * parameters are checked, that is in build and after). */
+int block_choice(const Block *block, const char *name);
 
 /* Report an invalid value: the instance fails with this message (printf format), which
  * the FMI layer logs with status Error. Returns -1 for ``return block_invalid(...)``. */

@@ -100,29 +100,60 @@ fmi2Status fmi2Reset(fmi2Component c) {
 /* ------------------------------------------------------------------ values */
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        fmi2Real value[]) {
-    return status(instance_get(core(c), "fmi2GetReal", "Real", vr, n, value));
+    return status(instance_get(core(c), "fmi2GetReal", "Real", REAL, vr, n, value));
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        const fmi2Real value[]) {
-    return status(instance_set(core(c), "fmi2SetReal", "Real", vr, n, value));
+    return status(instance_set(core(c), "fmi2SetReal", "Real", REAL, vr, n, value));
 }
 
-/* This FMU has only Real variables: every other accessor refuses its references. */
-#define NO_VARIABLES_OF(TYPE, CTYPE)                                                       \
-    fmi2Status fmi2Get##TYPE(fmi2Component c, const fmi2ValueReference vr[], size_t n,    \
-                             CTYPE value[]) {                                             \
-        (void)value;                                                                      \
-        return status(instance_no_variables(core(c), "fmi2Get" #TYPE, #TYPE, vr, n, 1));  \
-    }                                                                                     \
-    fmi2Status fmi2Set##TYPE(fmi2Component c, const fmi2ValueReference vr[], size_t n,    \
-                             const CTYPE value[]) {                                       \
-        (void)value;                                                                      \
-        return status(instance_no_variables(core(c), "fmi2Set" #TYPE, #TYPE, vr, n, 0));  \
+/* Integers one by one (kept as doubles, exactly; integer parameters are few). */
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          fmi2Integer value[]) {
+    for (size_t k = 0; k < n; k++) {
+        double number = 0.0;
+        int result = instance_get(core(c), "fmi2GetInteger", "Integer", INTEGER, vr + k, 1,
+                                  &number);
+        value[k] = (fmi2Integer)number;
+        if (result != 0) return fmi2Error;
     }
-NO_VARIABLES_OF(Integer, fmi2Integer)
-NO_VARIABLES_OF(Boolean, fmi2Boolean)
-NO_VARIABLES_OF(String, fmi2String)
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          const fmi2Integer value[]) {
+    for (size_t k = 0; k < n; k++) {
+        double number = value[k];
+        if (instance_set(core(c), "fmi2SetInteger", "Integer", INTEGER, vr + k, 1,
+                         &number) != 0)
+            return fmi2Error;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                         fmi2String value[]) {
+    return status(instance_get_texts(core(c), "fmi2GetString", vr, n, value));
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                         const fmi2String value[]) {
+    return status(instance_set_texts(core(c), "fmi2SetString", vr, n, value));
+}
+
+/* No Boolean variables: their accessors refuse every reference. */
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          fmi2Boolean value[]) {
+    (void)value;
+    return status(instance_no_variables(core(c), "fmi2GetBoolean", "Boolean", vr, n, 1));
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          const fmi2Boolean value[]) {
+    (void)value;
+    return status(instance_no_variables(core(c), "fmi2SetBoolean", "Boolean", vr, n, 0));
+}
 
 /* ------------------------------------------------------------------ step */
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_rollback) {

@@ -140,17 +140,58 @@ fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t 
                           fmi3Float64 values[], size_t n_values) {
     if (n_values != n) return refuse(c, "fmi3GetFloat64", "nValues is not nValueReferences "
                                      "(this FMU has no arrays)");
-    return status(instance_get(core(c), "fmi3GetFloat64", "Float64", vr, n, values));
+    return status(instance_get(core(c), "fmi3GetFloat64", "Float64", REAL, vr, n, values));
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
                           const fmi3Float64 values[], size_t n_values) {
     if (n_values != n) return refuse(c, "fmi3SetFloat64", "nValues is not nValueReferences "
                                      "(this FMU has no arrays)");
-    return status(instance_set(core(c), "fmi3SetFloat64", "Float64", vr, n, values));
+    return status(instance_set(core(c), "fmi3SetFloat64", "Float64", REAL, vr, n, values));
 }
 
-/* This FMU has only Float64 variables: every other accessor refuses its references. */
+/* Int32 one by one (kept as doubles, exactly; integer parameters are few). */
+fmi3Status fmi3GetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                        fmi3Int32 values[], size_t n_values) {
+    if (n_values != n) return refuse(c, "fmi3GetInt32", "nValues is not nValueReferences "
+                                     "(this FMU has no arrays)");
+    for (size_t k = 0; k < n; k++) {
+        double number = 0.0;
+        int result = instance_get(core(c), "fmi3GetInt32", "Int32", INTEGER, vr + k, 1,
+                                  &number);
+        values[k] = (fmi3Int32)number;
+        if (result != 0) return fmi3Error;
+    }
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                        const fmi3Int32 values[], size_t n_values) {
+    if (n_values != n) return refuse(c, "fmi3SetInt32", "nValues is not nValueReferences "
+                                     "(this FMU has no arrays)");
+    for (size_t k = 0; k < n; k++) {
+        double number = values[k];
+        if (instance_set(core(c), "fmi3SetInt32", "Int32", INTEGER, vr + k, 1, &number) != 0)
+            return fmi3Error;
+    }
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetString(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                         fmi3String values[], size_t n_values) {
+    if (n_values != n) return refuse(c, "fmi3GetString", "nValues is not nValueReferences "
+                                     "(this FMU has no arrays)");
+    return status(instance_get_texts(core(c), "fmi3GetString", vr, n, values));
+}
+
+fmi3Status fmi3SetString(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                         const fmi3String values[], size_t n_values) {
+    if (n_values != n) return refuse(c, "fmi3SetString", "nValues is not nValueReferences "
+                                     "(this FMU has no arrays)");
+    return status(instance_set_texts(core(c), "fmi3SetString", vr, n, values));
+}
+
+/* The types this FMU has no variables of: their accessors refuse every reference. */
 #define NO_VARIABLES_OF(TYPE, CTYPE)                                                       \
     fmi3Status fmi3Get##TYPE(fmi3Instance c, const fmi3ValueReference vr[], size_t n,     \
                              CTYPE values[], size_t n_values) {                           \
@@ -167,12 +208,10 @@ NO_VARIABLES_OF(Int8, fmi3Int8)
 NO_VARIABLES_OF(UInt8, fmi3UInt8)
 NO_VARIABLES_OF(Int16, fmi3Int16)
 NO_VARIABLES_OF(UInt16, fmi3UInt16)
-NO_VARIABLES_OF(Int32, fmi3Int32)
 NO_VARIABLES_OF(UInt32, fmi3UInt32)
 NO_VARIABLES_OF(Int64, fmi3Int64)
 NO_VARIABLES_OF(UInt64, fmi3UInt64)
 NO_VARIABLES_OF(Boolean, fmi3Boolean)
-NO_VARIABLES_OF(String, fmi3String)
 
 fmi3Status fmi3GetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
                          size_t sizes[], fmi3Binary values[], size_t n_values) {

@@ -13,10 +13,11 @@ Instance *instance_new(const char *name, const char *fmi, ErrorLogger log, void 
     Instance *instance = calloc(1, sizeof *instance);
     double *values = calloc(MODEL_VARIABLE_COUNT, sizeof *values);
     void *state = calloc(1, MODEL.state_size ? MODEL.state_size : 1);
+    char *texts = calloc(MODEL_VARIABLE_COUNT, BLOCK_TEXT_SIZE);
     char *error = calloc(1, ERROR_SIZE);
     char *copy = malloc(strlen(name) + 1);
-    if (!instance || !values || !state || !error || !copy) {
-        free(instance); free(values); free(state); free(error); free(copy);
+    if (!instance || !values || !texts || !state || !error || !copy) {
+        free(instance); free(values); free(texts); free(state); free(error); free(copy);
         return NULL;
     }
     strcpy(copy, name);
@@ -25,7 +26,8 @@ Instance *instance_new(const char *name, const char *fmi, ErrorLogger log, void 
     instance->log = log;
     instance->host = host;
     instance->block = (Block){.variables = MODEL_VARIABLES, .count = MODEL_VARIABLE_COUNT,
-                              .values = values, .state = state, .error = error,
+                              .values = values, .texts = texts, .state = state,
+                              .error = error,
                               .error_size = ERROR_SIZE};
     instance_reset(instance);
     return instance;
@@ -34,6 +36,7 @@ Instance *instance_new(const char *name, const char *fmi, ErrorLogger log, void 
 void instance_free(Instance *instance) {
     if (instance == NULL) return;
     free(instance->block.values);
+    free(instance->block.texts);
     free(instance->block.state);
     free(instance->block.error);
     free(instance->name);
@@ -41,8 +44,13 @@ void instance_free(Instance *instance) {
 }
 
 void instance_reset(Instance *instance) {
-    for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++)
-        instance->block.values[i] = MODEL_VARIABLES[i].start;
+    for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++) {
+        const Variable *v = &MODEL_VARIABLES[i];
+        instance->block.values[i] = v->start;
+        if (v->kind == STRING)
+            snprintf(instance->block.texts + i * BLOCK_TEXT_SIZE, BLOCK_TEXT_SIZE, "%s",
+                     v->choices[(int)v->start]);
+    }
     memset(instance->block.state, 0, MODEL.state_size ? MODEL.state_size : 1);
     instance->mode = INSTANTIATED;
     instance->error[0] = '\0';
@@ -95,16 +103,40 @@ static int hook_failed(Instance *instance, const char *call) {
 }
 
 /* ------------------------------------------------------------------ the model */
-/* The parameter ranges of the model description (fmus/block.py, _check_parameter_ranges). */
+/* A string parameter's text among its choices: its position, or -1 with the error
+ * reported in the words of fmus/block.py ("... is not one of: a, b"). */
+static int check_choice(Block *block, size_t i) {
+    const Variable *v = &block->variables[i];
+    const char *text = block->texts + i * BLOCK_TEXT_SIZE;
+    char listing[512] = "";
+    for (int k = 0; v->choices[k] != NULL; k++) {
+        if (strcmp(text, v->choices[k]) == 0) return k;
+        snprintf(listing + strlen(listing), sizeof listing - strlen(listing), "%s%s",
+                 k ? ", " : "", v->choices[k]);
+    }
+    return block_invalid(block, "parameter %s = '%s' is not one of: %s", v->name, text,
+                         listing);
+}
+
+/* The parameters against the model description (fmus/block.py, _check_parameter_ranges):
+ * the choices first, then the ranges. */
 static int check_parameters(Instance *instance) {
     Block *block = &instance->block;
     for (size_t i = 0; i < block->count; i++) {
+        if (block->variables[i].causality != PARAMETER || block->variables[i].kind != STRING)
+            continue;
+        int choice = check_choice(block, i);
+        if (choice < 0) return -1;
+        block->values[i] = choice;
+    }
+    for (size_t i = 0; i < block->count; i++) {
         const Variable *v = &block->variables[i];
         double value = block->values[i];
-        if (v->causality != PARAMETER) continue;
+        if (v->causality != PARAMETER || v->kind == STRING) continue;
         if (!isfinite(value) || value < v->minimum || value > v->maximum) {
             char text[64];
-            block_repr(value, text, sizeof text);
+            if (v->kind == INTEGER) snprintf(text, sizeof text, "%.0f", value);
+            else block_repr(value, text, sizeof text);
             return block_invalid(block, "parameter %s = %s is out of range: allowed [%g, %g]"
                                  "%s%s", v->name, text, v->minimum, v->maximum,
                                  v->unit[0] ? " " : "", v->unit);
@@ -193,23 +225,25 @@ int instance_terminate(Instance *instance, const char *call) {
 }
 
 /* ------------------------------------------------------------------ values */
-static int position(unsigned int reference) {
+/* The position of the variable of ``kind`` with value reference ``reference``, or -1. */
+static int position(unsigned int reference, enum Kind kind) {
     for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++)
-        if (MODEL_VARIABLES[i].reference == reference) return (int)i;
+        if (MODEL_VARIABLES[i].reference == reference && MODEL_VARIABLES[i].kind == kind)
+            return (int)i;
     return -1;
 }
 
-int instance_get(Instance *instance, const char *call, const char *noun,
+int instance_get(Instance *instance, const char *call, const char *noun, enum Kind kind,
                  const unsigned int references[], size_t n, double values[]) {
-    if (instance->stale && instance->mode != INSTANTIATED && instance->error[0] == '\0' &&
-            refresh(instance) != 0)
+    if (kind == REAL && instance->stale && instance->mode != INSTANTIATED &&
+            instance->error[0] == '\0' && refresh(instance) != 0)
         return hook_failed(instance, call);
     for (size_t k = 0; k < n; k++) {
-        if ((long)references[k] == MODEL_TIME_REFERENCE) {
+        if (kind == REAL && (long)references[k] == MODEL_TIME_REFERENCE) {
             values[k] = instance->block.time;
             continue;
         }
-        int i = position(references[k]);
+        int i = position(references[k], kind);
         if (i < 0) {
             char reason[128];
             snprintf(reason, sizeof reason, "value reference(s) [%u] are not %s variables of "
@@ -222,29 +256,71 @@ int instance_get(Instance *instance, const char *call, const char *noun,
     return 0;
 }
 
-int instance_set(Instance *instance, const char *call, const char *noun,
-                 const unsigned int references[], size_t n, const double values[]) {
+/* The position of the settable variable of ``kind`` with value reference ``reference``,
+ * or -1 with the set refused (no such parameter or input, a parameter after
+ * initialisation, anything after terminate). */
+static int settable(Instance *instance, const char *call, const char *noun, enum Kind kind,
+                    unsigned int reference) {
+    char reason[160];
     if (instance->mode == TERMINATED)
         return instance_refuse(instance, call, "not allowed after terminate; a value can be "
                                "set only before terminate");
+    int i = position(reference, kind);
+    if (i < 0 || MODEL_VARIABLES[i].causality == OUTPUT) {
+        snprintf(reason, sizeof reason, "value reference %u is no %s parameter or input of "
+                 "this FMU", reference, noun);
+        return instance_refuse(instance, call, reason);
+    }
+    if (MODEL_VARIABLES[i].causality == PARAMETER && instance->mode == STEPPING) {
+        char named[160];
+        snprintf(reason, sizeof reason, "parameter %s is fixed: it cannot change after "
+                 "initialisation", MODEL_VARIABLES[i].name);
+        snprintf(named, sizeof named, "%sSet(%s)", instance->fmi, MODEL_VARIABLES[i].name);
+        return instance_refuse(instance, named, reason);
+    }
+    if (MODEL_VARIABLES[i].causality == PARAMETER) instance->built = 0;
+    instance->stale = 1;
+    return i;
+}
+
+int instance_set(Instance *instance, const char *call, const char *noun, enum Kind kind,
+                 const unsigned int references[], size_t n, const double values[]) {
     for (size_t k = 0; k < n; k++) {
-        int i = position(references[k]);
-        char reason[160];
-        if (i < 0 || MODEL_VARIABLES[i].causality == OUTPUT) {
-            snprintf(reason, sizeof reason, "value reference %u is no %s parameter or input "
-                     "of this FMU", references[k], noun);
+        int i = settable(instance, call, noun, kind, references[k]);
+        if (i < 0) return -1;
+        instance->block.values[i] = values[k];
+    }
+    return 0;
+}
+
+int instance_get_texts(Instance *instance, const char *call, const unsigned int references[],
+                       size_t n, const char *values[]) {
+    for (size_t k = 0; k < n; k++) {
+        int i = position(references[k], STRING);
+        if (i < 0) {
+            char reason[128];
+            snprintf(reason, sizeof reason, "value reference(s) [%u] are not String variables "
+                     "of this FMU", references[k]);
+            values[k] = "";
             return instance_refuse(instance, call, reason);
         }
-        if (MODEL_VARIABLES[i].causality == PARAMETER && instance->mode == STEPPING) {
-            char named[160];
-            snprintf(reason, sizeof reason, "parameter %s is fixed: it cannot change after "
-                     "initialisation", MODEL_VARIABLES[i].name);
-            snprintf(named, sizeof named, "%sSet(%s)", instance->fmi, MODEL_VARIABLES[i].name);
-            return instance_refuse(instance, named, reason);
+        values[k] = instance->block.texts + (size_t)i * BLOCK_TEXT_SIZE;
+    }
+    return 0;
+}
+
+int instance_set_texts(Instance *instance, const char *call, const unsigned int references[],
+                       size_t n, const char *const values[]) {
+    for (size_t k = 0; k < n; k++) {
+        int i = settable(instance, call, "String", STRING, references[k]);
+        if (i < 0) return -1;
+        if (values[k] == NULL || strlen(values[k]) >= BLOCK_TEXT_SIZE) {
+            char reason[200];
+            snprintf(reason, sizeof reason, "the text for %s is %s", MODEL_VARIABLES[i].name,
+                     values[k] == NULL ? "missing (NULL)" : "longer than 127 characters");
+            return instance_refuse(instance, call, reason);
         }
-        instance->block.values[i] = values[k];
-        if (MODEL_VARIABLES[i].causality == PARAMETER) instance->built = 0;
-        instance->stale = 1;
+        strcpy(instance->block.texts + (size_t)i * BLOCK_TEXT_SIZE, values[k]);
     }
     return 0;
 }
@@ -320,8 +396,12 @@ typedef struct {
     char error[2048];
 } StateHeader;
 
+/* After the header: the values, the texts, the model's state. */
+#define VALUES_BYTES (MODEL_VARIABLE_COUNT * sizeof(double))
+#define TEXTS_BYTES (MODEL_VARIABLE_COUNT * BLOCK_TEXT_SIZE)
+
 size_t instance_state_bytes(void) {
-    return sizeof(StateHeader) + MODEL_VARIABLE_COUNT * sizeof(double) + MODEL.state_size;
+    return sizeof(StateHeader) + VALUES_BYTES + TEXTS_BYTES + MODEL.state_size;
 }
 
 static void header_of(StateHeader *header) {
@@ -343,8 +423,9 @@ void instance_save(const Instance *instance, void *bytes) {
     memcpy(header.error, instance->error, sizeof header.error);
     unsigned char *out = bytes;
     memcpy(out, &header, sizeof header);
-    memcpy(out + sizeof header, instance->block.values, MODEL_VARIABLE_COUNT * sizeof(double));
-    memcpy(out + sizeof header + MODEL_VARIABLE_COUNT * sizeof(double), instance->block.state,
+    memcpy(out + sizeof header, instance->block.values, VALUES_BYTES);
+    memcpy(out + sizeof header + VALUES_BYTES, instance->block.texts, TEXTS_BYTES);
+    memcpy(out + sizeof header + VALUES_BYTES + TEXTS_BYTES, instance->block.state,
            MODEL.state_size);
 }
 
@@ -358,8 +439,9 @@ int instance_restore(Instance *instance, const char *call, const void *bytes) {
             header.state != expected.state)
         return instance_refuse(instance, call, "refused: the state is of another FMU or build");
     const unsigned char *in = bytes;
-    memcpy(instance->block.values, in + sizeof header, MODEL_VARIABLE_COUNT * sizeof(double));
-    memcpy(instance->block.state, in + sizeof header + MODEL_VARIABLE_COUNT * sizeof(double),
+    memcpy(instance->block.values, in + sizeof header, VALUES_BYTES);
+    memcpy(instance->block.texts, in + sizeof header + VALUES_BYTES, TEXTS_BYTES);
+    memcpy(instance->block.state, in + sizeof header + VALUES_BYTES + TEXTS_BYTES,
            MODEL.state_size);
     instance->mode = header.mode;
     instance->block.time = header.time;

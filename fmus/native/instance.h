@@ -59,13 +59,19 @@ int instance_enter_initialization(Instance *instance, const char *call);
 int instance_exit_initialization(Instance *instance, const char *call);
 int instance_terminate(Instance *instance, const char *call);
 
-/* The real variables ``references`` into ``values`` (outputs brought up to date first);
- * an unknown reference is refused naming it and the type ``noun``. */
-int instance_get(Instance *instance, const char *call, const char *noun,
+/* The variables of ``kind`` (REAL or INTEGER) ``references`` into ``values`` (real
+ * outputs brought up to date first); an unknown reference is refused naming it and the
+ * FMI type ``noun``. */
+int instance_get(Instance *instance, const char *call, const char *noun, enum Kind kind,
                  const unsigned int references[], size_t n, double values[]);
-/* Sets real parameters (before initialisation ends) and inputs. */
-int instance_set(Instance *instance, const char *call, const char *noun,
+/* Sets parameters (before initialisation ends) and inputs of ``kind``. */
+int instance_set(Instance *instance, const char *call, const char *noun, enum Kind kind,
                  const unsigned int references[], size_t n, const double values[]);
+/* The texts of string variables (valid until the next set), and their set. */
+int instance_get_texts(Instance *instance, const char *call, const unsigned int references[],
+                       size_t n, const char *values[]);
+int instance_set_texts(Instance *instance, const char *call, const unsigned int references[],
+                       size_t n, const char *const values[]);
 /* A get or set of a type this FMU has no variables of: refused naming the first
  * reference (nothing to do when ``n`` is 0). */
 int instance_no_variables(Instance *instance, const char *call, const char *noun,
