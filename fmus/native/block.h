@@ -83,6 +83,10 @@ const char *block_text(const Block *block, const char *name);
  * the FMI layer logs with status Error. Returns -1 for ``return block_invalid(...)``. */
 int block_invalid(Block *block, const char *format, ...);
 
+/* fmus/block.py, check_sample_time: 0, or an error reported if the communication step h
+ * differs from the parameter ``name`` (the model's sample time, ``what`` in the message). */
+int block_check_sample_time(Block *block, double h, const char *name, const char *what);
+
 /* ``value`` as Python's repr() writes a float (the messages of the Python build). */
 void block_repr(double value, char *out, size_t size);
 

@@ -56,6 +56,14 @@ int block_invalid(Block *block, const char *format, ...) {
     return -1;
 }
 
+int block_check_sample_time(Block *block, double h, const char *name, const char *what) {
+    double dT = block_value(block, name);
+    if (fabs(h - dT) > 1e-9 * dT)
+        return block_invalid(block, "communication step h = %g s differs from the %s %s = %g "
+                             "s; set %s to the communication step", h, what, name, dT, name);
+    return 0;
+}
+
 void block_repr(double value, char *out, size_t size) {
     if (isnan(value)) { snprintf(out, size, "nan"); return; }
     if (isinf(value)) { snprintf(out, size, value > 0 ? "inf" : "-inf"); return; }
