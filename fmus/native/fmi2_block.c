@@ -226,14 +226,20 @@ static int evaluate(Instance *instance) {
     Block *block = &instance->block;
     double saved[MODEL_VARIABLE_COUNT];
     memcpy(saved, block->values, sizeof saved);
-    int status = MODEL.compute_outputs(block);
+    int status = MODEL.compute_outputs(block), first = -1, more = 0;
     for (size_t i = 0; status == 0 && i < block->count; i++)
         if (block->variables[i].causality == OUTPUT && !isfinite(block->values[i])) {
-            char context[1024];
-            block_context(block, context, sizeof context);
-            status = block_invalid(block, "output %s = %g is not finite (%s)",
-                                   block->variables[i].name, block->values[i], context);
+            if (first < 0) first = (int)i;
+            else more++;
         }
+    if (first >= 0) {  /* "nan", "inf" as Python's str (printf may write "-nan") */
+        char value[40], others[40] = "", context[1024];
+        block_repr(block->values[first], value, sizeof value);
+        if (more > 0) snprintf(others, sizeof others, " (and %d more)", more);
+        block_context(block, context, sizeof context);
+        status = block_invalid(block, "output %s = %s is not finite%s (%s)",
+                               block->variables[first].name, value, others, context);
+    }
     if (status != 0) {
         for (size_t i = 0; i < block->count; i++)
             if (block->variables[i].causality == OUTPUT) block->values[i] = saved[i];
