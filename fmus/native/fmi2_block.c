@@ -626,9 +626,9 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
 
 /* ------------------------------------------------------------------ saved state */
 /* A saved state: everything that defines the instance's future (fmus/block.py: values,
- * String values, the model's state, the time, the mode, the failure, the stale and built flags), as one
- * block of bytes that is also its serialized form, after a header naming the GUID and
- * the sizes (a state of another FMU or build is refused at the set). */
+ * String values, the model's state, the time, the mode, the failure, the stale and built
+ * flags), as one block of bytes that is also its serialized form, after a header naming
+ * the GUID and the sizes (a state of another FMU or build is refused at the set). */
 typedef struct {
     char magic[16];  /* "mcosim-state-1" */
     char guid[64];
