@@ -444,7 +444,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
         int i = position(vr[k], 0);
         if (i < 0) {
             value[k] = 0.0;
-            return no_variable(instance, "fmi2GetReal", "Real", vr[k]);
+            return no_variable(instance, "fmi2GetReal", "real", vr[k]);
         }
         value[k] = instance->block.values[i];
     }
@@ -456,7 +456,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     Instance *instance = c;
     if (instance->mode == TERMINATED) return refuse_after_terminate(instance, "fmi2SetReal");
     for (size_t k = 0; k < n; k++) {
-        int i = settable(instance, "fmi2SetReal", "Real", vr[k], 0);
+        int i = settable(instance, "fmi2SetReal", "real", vr[k], 0);
         if (i < 0) return fmi2Error;
         instance->block.values[i] = value[k];
         was_set(instance, i);
