@@ -194,12 +194,23 @@ def choices_and_a_saved_state(slave: Slave) -> tuple:
     return read, first, later, again, read_again, refused
 
 
+def refusals(slave: Slave) -> list:
+    """The statuses of calls of an instance (not initialised) with value references of no
+    variable of their type: a Real set and get of a choice, a String get of a Real, and
+    a reference of no variable at all."""
+    fmu, vr = slave.instantiated(), slave.vr
+    statuses = [status_of(fmu.setReal, [vr["pc"]], [1.0]), status_of(fmu.getReal, [vr["pc"]]),
+                status_of(fmu.getString, [vr["dT"]]), status_of(fmu.setString, [99], ["on"])]
+    fmu.freeInstance()
+    return statuses
+
+
 def test_the_choices_through_the_fmi_accessors_and_a_saved_state(native_builds, tmp_path):
     """Both builds alike: the choices read back as set, a state saved with pc = off and
     serialized restores into an instance started with pc = on (the state holds the
-    String values), and a choice cannot change after initialisation. The native build
-    also refuses a String longer than it holds, a Real set of a choice and a String get
-    of a Real."""
+    String values), a choice cannot change after initialisation, and a reference of the
+    wrong type is refused with the same message. The native build also refuses a String
+    longer than it holds."""
     python, native = (Slave(path, tmp_path / label) for label, path
                       in zip(("python", "native"), native_builds[NAME]))
     ours, theirs = choices_and_a_saved_state(native), choices_and_a_saved_state(python)
@@ -208,20 +219,22 @@ def test_the_choices_through_the_fmi_accessors_and_a_saved_state(native_builds, 
     assert later == again and {row[2] for row in first + later} == {1.0}  # pc off
     assert ours[:5] == theirs[:5]
     assert refused == [0, 0] and ours[5] == [3, 3]  # pythonfmu returns OK, C can refuse
+    assert refusals(python) == [0] * 4 and refusals(native) == [3] * 4
     vr = native.vr
     fresh = native.instantiated()
     assert status_of(fresh.setString, [vr["pc"]], ["o" * 256]) == 3
-    assert status_of(fresh.setReal, [vr["pc"]], [1.0]) == 3
-    assert status_of(fresh.getString, [vr["dT"]]) == 3
     fresh.freeInstance()
-    refusals = [(f"fmi2SetString: value reference {vr['f_left']} is no String parameter or "
-                 f"input of this FMU"),
-                "fmi2Set(pc): parameter pc is fixed: it cannot change after initialisation"]
-    assert [e.split(": ", 1)[1] for e in python.errors] == refusals
-    assert [e.split(": ", 1)[1] for e in native.errors] == refusals + [
-        "fmi2SetString: the value of pc is longer than the 255 bytes this native build holds",
-        f"fmi2SetReal: value reference {vr['pc']} is no Real parameter or input of this FMU",
-        f"fmi2GetString: value reference(s) [{vr['dT']}] are not String variables of this FMU"]
+    expected = [
+        f"fmi2SetString: value reference {vr['f_left']} is no String parameter or input of "
+        f"this FMU",
+        "fmi2Set(pc): parameter pc is fixed: it cannot change after initialisation",
+        f"fmi2SetReal: value reference {vr['pc']} is no real parameter or input of this FMU",
+        f"fmi2GetReal: value reference(s) [{vr['pc']}] are not real variables of this FMU",
+        f"fmi2GetString: value reference(s) [{vr['dT']}] are not String variables of this FMU",
+        "fmi2SetString: value reference 99 is no String parameter or input of this FMU"]
+    assert [e.split(": ", 1)[1] for e in python.errors] == expected
+    assert [e.split(": ", 1)[1] for e in native.errors] == expected + [
+        "fmi2SetString: the value of pc is longer than the 255 bytes this native build holds"]
 
 
 @pytest.mark.slow  # two runs of 20 s at 1 kHz: 20 to 30 s
