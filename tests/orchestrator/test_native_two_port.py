@@ -252,3 +252,21 @@ def test_flexlink_pc_with_the_native_two_port_is_the_python_run(native_builds):
     assert set(python["twoport.case"]) == {1.0, 2.0, 3.0, 4.1, 4.2}
     assert python["twoport.dissipated_left"][-1] > 0.0
     assert python["twoport.dissipated_right"][-1] > 0.0
+
+
+def test_flexlink_nopc_with_the_native_two_port_diverges_as_the_python_run(native_builds):
+    """The observer alone (pc = off) in the unstable loop: both runs stop at the same step
+    (the plant's tip leaves max_tip near 1.1 s) with the same records until then."""
+    runs = {}
+    for label, path in zip(("python", "native"), native_builds[NAME]):
+        system = get("flexlink-nopc").system()
+        system.replace("twoport", str(path))
+        with pytest.raises(SimulationError) as failure:
+            Master(system.resolve()).run()
+        assert failure.value.component == "plant"
+        runs[label] = failure.value.results
+    python, native = runs["python"], runs["native"]
+    assert python.names == native.names and len(python.time) == len(native.time) > 1000
+    assert np.allclose(native.data, python.data, rtol=RTOL, atol=ATOL), \
+        np.abs(native.data - python.data).max()
+    assert python["twoport.E_observed"].min() < -1e3  # the PO drifts ever more negative
