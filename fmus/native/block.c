@@ -25,6 +25,18 @@ int block_choice(const Block *block, const char *name) {
     return (int)block->values[block_index(block, name)];
 }
 
+const char *block_text(const Block *block, const char *name) {
+    return block->texts + (size_t)block_index(block, name) * BLOCK_TEXT_SIZE;
+}
+
+int block_check_sample_time(Block *block, double h, const char *name, const char *what) {
+    double dT = block_value(block, name);
+    if (fabs(h - dT) > 1e-9 * dT)
+        return block_invalid(block, "communication step h = %g s differs from the %s %s = %g "
+                             "s; set %s to the communication step", h, what, name, dT, name);
+    return 0;
+}
+
 int block_invalid(Block *block, const char *format, ...) {
     va_list arguments;
     va_start(arguments, format);
@@ -59,6 +71,19 @@ int block_finite_inputs(Block *block, const char *const names[], size_t count,
     return 0;
 }
 
+void block_text_repr(const char *text, char *out, size_t size) {
+    char quote = strchr(text, '\'') != NULL && strchr(text, '"') == NULL ? '"' : '\'';
+    size_t j = 0;
+    if (size < 3) return;
+    out[j++] = quote;
+    for (const char *c = text; *c != '\0' && j + 3 < size; c++) {
+        if (*c == quote || *c == '\\') out[j++] = '\\';
+        out[j++] = *c;
+    }
+    out[j++] = quote;
+    out[j] = '\0';
+}
+
 static int unusual(double value) {
     return value != 0.0 && (!isfinite(value) || fabs(value) < 1e-100 || fabs(value) > 1e100);
 }
@@ -75,8 +100,11 @@ static int changed(const Block *block, size_t i) {
  * "%.6g", an integer and a text as repr(). */
 static int context_item(const Block *block, size_t i, char *out, size_t size) {
     const Variable *v = &block->variables[i];
-    if (v->kind == STRING)
-        return snprintf(out, size, "%s = '%s'", v->name, block->texts + i * BLOCK_TEXT_SIZE);
+    if (v->kind == STRING) {
+        char quoted[2 * BLOCK_TEXT_SIZE + 2];
+        block_text_repr(block->texts + i * BLOCK_TEXT_SIZE, quoted, sizeof quoted);
+        return snprintf(out, size, "%s = %s", v->name, quoted);
+    }
     if (v->kind == INTEGER) return snprintf(out, size, "%s = %.0f", v->name, block->values[i]);
     return snprintf(out, size, "%s = %.6g", v->name, block->values[i]);
 }

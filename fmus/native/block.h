@@ -31,7 +31,7 @@ enum Causality { PARAMETER, INPUT, OUTPUT };
 enum Kind { REAL, INTEGER, STRING };
 
 /* The longest text a string parameter takes, with its terminating zero. */
-#define BLOCK_TEXT_SIZE 128
+#define BLOCK_TEXT_SIZE 256
 
 typedef struct {
     const char *name;
@@ -88,8 +88,13 @@ int block_finite_inputs(Block *block, const char *const names[], size_t count,
                         double values[]);
 
 /* The position in its choices of the string parameter ``name`` (valid once the
- * parameters are checked, that is in build and after). */
+ * parameters are checked, that is in build and after), and its text. */
 int block_choice(const Block *block, const char *name);
+const char *block_text(const Block *block, const char *name);
+
+/* fmus/block.py, check_sample_time: 0, or an error reported if the communication step h
+ * differs from the parameter ``name`` (the model's sample time, ``what`` in the message). */
+int block_check_sample_time(Block *block, double h, const char *name, const char *what);
 
 /* Report an invalid value: the instance fails with this message (printf format), which
  * the FMI layer logs with status Error. Returns -1 for ``return block_invalid(...)``. */
@@ -97,6 +102,10 @@ int block_invalid(Block *block, const char *format, ...);
 
 /* ``value`` as Python's repr() writes a float (the messages of the Python build). */
 void block_repr(double value, char *out, size_t size);
+
+/* ``text`` as Python's repr() writes a str: in single quotes, or in double quotes if it
+ * holds a single quote and no double one (other escapes: a backslash and the quote). */
+void block_text_repr(const char *text, char *out, size_t size);
 
 /* The context the Python build adds to an error a model raises in its own terms
  * (fmus/block.py, _context): the inputs and the parameters set away from their start

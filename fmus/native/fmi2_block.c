@@ -100,12 +100,12 @@ fmi2Status fmi2Reset(fmi2Component c) {
 /* ------------------------------------------------------------------ values */
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        fmi2Real value[]) {
-    return status(instance_get(core(c), "fmi2GetReal", "Real", REAL, vr, n, value));
+    return status(instance_get(core(c), "fmi2GetReal", "real", REAL, vr, n, value));
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        const fmi2Real value[]) {
-    return status(instance_set(core(c), "fmi2SetReal", "Real", REAL, vr, n, value));
+    return status(instance_set(core(c), "fmi2SetReal", "real", REAL, vr, n, value));
 }
 
 /* Integers one by one (kept as doubles, exactly; integer parameters are few). */

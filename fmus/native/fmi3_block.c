@@ -140,14 +140,14 @@ fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t 
                           fmi3Float64 values[], size_t n_values) {
     if (n_values != n) return refuse(c, "fmi3GetFloat64", "nValues is not nValueReferences "
                                      "(this FMU has no arrays)");
-    return status(instance_get(core(c), "fmi3GetFloat64", "Float64", REAL, vr, n, values));
+    return status(instance_get(core(c), "fmi3GetFloat64", "real", REAL, vr, n, values));
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
                           const fmi3Float64 values[], size_t n_values) {
     if (n_values != n) return refuse(c, "fmi3SetFloat64", "nValues is not nValueReferences "
                                      "(this FMU has no arrays)");
-    return status(instance_set(core(c), "fmi3SetFloat64", "Float64", REAL, vr, n, values));
+    return status(instance_set(core(c), "fmi3SetFloat64", "real", REAL, vr, n, values));
 }
 
 /* Int32 one by one (kept as doubles, exactly; integer parameters are few). */

@@ -114,7 +114,9 @@ static int check_choice(Block *block, size_t i) {
         snprintf(listing + strlen(listing), sizeof listing - strlen(listing), "%s%s",
                  k ? ", " : "", v->choices[k]);
     }
-    return block_invalid(block, "parameter %s = '%s' is not one of: %s", v->name, text,
+    char quoted[2 * BLOCK_TEXT_SIZE + 2];
+    block_text_repr(text, quoted, sizeof quoted);
+    return block_invalid(block, "parameter %s = %s is not one of: %s", v->name, quoted,
                          listing);
 }
 
@@ -316,8 +318,13 @@ int instance_set_texts(Instance *instance, const char *call, const unsigned int 
         if (i < 0) return -1;
         if (values[k] == NULL || strlen(values[k]) >= BLOCK_TEXT_SIZE) {
             char reason[200];
-            snprintf(reason, sizeof reason, "the text for %s is %s", MODEL_VARIABLES[i].name,
-                     values[k] == NULL ? "missing (NULL)" : "longer than 127 characters");
+            if (values[k] == NULL)
+                snprintf(reason, sizeof reason, "the value of %s is missing (NULL)",
+                         MODEL_VARIABLES[i].name);
+            else
+                snprintf(reason, sizeof reason, "the value of %s is longer than the %d bytes "
+                         "this native build holds", MODEL_VARIABLES[i].name,
+                         BLOCK_TEXT_SIZE - 1);
             return instance_refuse(instance, call, reason);
         }
         strcpy(instance->block.texts + (size_t)i * BLOCK_TEXT_SIZE, values[k]);

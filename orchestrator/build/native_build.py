@@ -46,6 +46,7 @@ NATIVE = {
     "CompliantSurface": ("compliant_surface_fmu", ["compliant_surface"]),
     "TipPDController": ("tip_pd_fmu", ["tip_pd"]),
     "HubPDController": ("hub_pd_fmu", ["hub_pd"]),
+    "PassivityTwoPort": ("passivity_two_port_fmu", ["passivity"]),
 }
 #: The runtime of fmus/native every native FMU compiles, and its FMI layer per version.
 RUNTIME = ("block.h", "block.c", "instance.h", "instance.c")
