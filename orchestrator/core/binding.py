@@ -11,6 +11,7 @@ with the FMU's messages.
 """
 from __future__ import annotations
 
+import atexit
 import shutil
 import tempfile
 from ctypes import byref, c_bool, c_double, c_int, c_uint
@@ -116,6 +117,24 @@ class TypedTransfer:
         self.instance._checked_call(self.call, self.function, self.vr, values)
 
 
+#: The pythonfmu libraries whose interpreter state is reset at exit (by file).
+_FINALIZED_AT_EXIT: set = set()
+
+
+def finalize_pythonfmu_first(library) -> None:
+    """If ``library`` (a ctypes library) is pythonfmu's (0.7.0, or pythonfmu3 0.3.4), reset
+    its interpreter state when this process exits, before the library's static destructor
+    frees it: unreset, that destructor frees the state and the library's own reset then
+    releases the freed block again, and glibc aborts now and then ("corrupted
+    double-linked list"; see orchestrator/build/native/loader_common.h, which does the
+    same for our FMUs in any host). Python's exit handlers run before the C library's."""
+    finalize = getattr(library, "finalizePythonInterpreter", None)
+    if finalize is not None and library._name not in _FINALIZED_AT_EXIT:
+        _FINALIZED_AT_EXIT.add(library._name)
+        finalize.restype = None
+        atexit.register(finalize)
+
+
 class FmuInstance:
     """A live FMU instance named ``name`` (see the module docstring).
 
@@ -145,6 +164,7 @@ class FmuInstance:
         except Exception as error:
             self._remove_unzip()
             raise SimulationError(name, "loading the FMU", None, detail=str(error)) from None
+        finalize_pythonfmu_first(self._fmu.dll)
         functions = self._fmu._functions
         self._set_real = functions[self.SET_REAL]
         self._get_real = functions[self.GET_REAL]

@@ -32,6 +32,7 @@ from pathlib import Path
 
 import fmpy
 import pytest
+from valgrind_log import invalid_accesses_in_fmu
 
 from orchestrator.build.fmu_build import identifiers
 
@@ -97,21 +98,6 @@ def test_random_call_sequences_never_crash_and_illegal_calls_are_refused(
     # the sequences did reach step mode, and did make illegal calls, in numbers
     assert counts["steps taken"] >= 20 and counts["steps refused"] >= 20, counts
     assert counts["illegal calls logged"] >= 100, counts
-
-
-def invalid_accesses_in_fmu(valgrind_log: str):
-    """The error records of a memcheck log that name a frame in an FMU's binaries."""
-    records, current = [], []
-    for line in valgrind_log.splitlines():
-        text = line.split("== ", 1)[-1] if line.startswith("==") else line
-        if not text.strip():
-            if current:
-                records.append("\n".join(current))
-            current = []
-        else:
-            current.append(text)
-    records.append("\n".join(current))
-    return [r for r in records if r.startswith(("Invalid", "Mismatched")) and "/binaries/" in r]
 
 
 @pytest.mark.slow
