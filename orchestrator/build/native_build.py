@@ -28,7 +28,7 @@ import subprocess
 import tempfile
 import zipfile
 from pathlib import Path
-from typing import Dict, Iterable, List, Optional
+from typing import Dict, Iterable, List, Optional, Sequence
 from xml.etree import ElementTree
 
 import fmpy
@@ -62,13 +62,17 @@ def native_fmu_dir(fmi_version: int = 2) -> Path:
     return default_fmu_dir(fmi_version) / "native"
 
 
+def runtime_sources(fmi_version: int = 2) -> List[Path]:
+    """The runtime every native FMU of FMI ``fmi_version`` compiles (its model aside)."""
+    return [NATIVE_DIR / name for name in (*RUNTIME, FMI_LAYER[fmi_version])]
+
+
 def sources(identifier: str, fmi_version: int = 2) -> List[Path]:
     """Every C source and header of the native FMU ``identifier`` as FMI ``fmi_version``."""
     if identifier not in NATIVE:
         raise unknown_name("native FMU", identifier, NATIVE)
     script, models = NATIVE[identifier]
-    files = [NATIVE_DIR / name for name in (*RUNTIME, FMI_LAYER[fmi_version])]
-    files.append(NATIVE_DIR / f"{script}.c")
+    files = runtime_sources(fmi_version) + [NATIVE_DIR / f"{script}.c"]
     for model in models:
         files += [COMPONENTS_NATIVE_DIR / f"{model}.c", COMPONENTS_NATIVE_DIR / f"{model}.h"]
     return files
@@ -180,13 +184,16 @@ def source_hash(identifier: str, python_build: Path, fmi_version: int = 2) -> st
 
 
 def build_native(identifier: str, out: Optional[Path] = None,
-                 python_build: Optional[Path] = None, fmi_version: int = 2) -> Path:
+                 python_build: Optional[Path] = None, fmi_version: int = 2,
+                 files: Optional[Sequence[Path]] = None) -> Path:
     """Build the native FMU ``identifier`` as FMI ``fmi_version`` into ``out`` (default
     :func:`native_fmu_dir`) from the pythonfmu build ``python_build`` of that version
-    (default: built or found current); returns its path. Raises :class:`BuildError`
-    without a C compiler, or when it fails."""
+    (default: built or found current) and the C ``files`` (default :func:`sources`; a
+    model of one's own: :func:`runtime_sources` and its files); returns its path. Raises
+    :class:`BuildError` without a C compiler, or when it fails."""
     out = Path(out) if out is not None else native_fmu_dir(fmi_version)
     python_build = python_build or ensure_fmus([identifier], fmi_version=fmi_version)[identifier]
+    files = sources(identifier, fmi_version) if files is None else files
     cc = compiler()
     if cc is None:
         raise BuildError("no C compiler found (cc, gcc or clang): native FMUs need one")
@@ -196,7 +203,7 @@ def build_native(identifier: str, out: Optional[Path] = None,
         folder = Path(temp)
         source_dir = folder / "sources"
         source_dir.mkdir()
-        for path in sources(identifier, fmi_version):
+        for path in files:
             shutil.copy2(path, source_dir / path.name)
         with zipfile.ZipFile(python_build) as archive:
             description = archive.read("modelDescription.xml")
@@ -222,7 +229,8 @@ def build_native(identifier: str, out: Optional[Path] = None,
             for path in sorted(source_dir.iterdir()):
                 archive.write(path, f"sources/{path.name}")
         temporary.replace(target)
-    stamp(target, source_hash(identifier, python_build, fmi_version))
+    if identifier in NATIVE:
+        stamp(target, source_hash(identifier, python_build, fmi_version))
     return target
 
 
