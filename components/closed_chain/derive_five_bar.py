@@ -1,8 +1,10 @@
 """Symbolic derivation of the five-bar's open-tree model (development time only).
 
 Run ``python -m components.closed_chain.derive_five_bar`` to rewrite
-``five_bar_generated.py``; ``tests/components/test_five_bar.py`` regenerates the text with
-:func:`generate` and checks that the committed file is current. The runtime
+``five_bar_generated.py`` and its C twin ``components/native/five_bar_generated.c`` /
+``.h`` (the same expressions, :mod:`components.derive_c`);
+``tests/components/test_five_bar.py`` regenerates the texts with :func:`generate_all`
+and checks that the committed files are current. The runtime
 (:mod:`components.closed_chain.five_bar`) imports only the generated numpy/math code.
 
 Geometry (see :mod:`components.closed_chain.five_bar` for the data and the naming):
@@ -37,6 +39,8 @@ from pathlib import Path
 
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
+
+from components.derive_c import Function, generate_c
 
 TARGET = Path(__file__).with_name("five_bar_generated.py")
 
@@ -191,7 +195,24 @@ def _function(name, arguments, matrix, joint_symbols, printer):
 
 def generate() -> str:
     """The text of ``five_bar_generated.py``."""
+    return _python_source(*model())
+
+
+def generate_all() -> dict:
+    """``{path: text}`` of ``five_bar_generated.py`` and of its C twin
+    ``components/native/five_bar_generated.c`` / ``.h`` (functions ``five_bar_<name>``)."""
     functions, joint_symbols = model()
+    c_functions = [Function(name, list(zip(arguments, joint_symbols)), matrix, DOCS[name])
+                   for name, (arguments, matrix) in functions.items()]
+    parameters = [sp.Symbol(name, real=True) for name in PARAMETER_NAMES]
+    return {TARGET: _python_source(functions, joint_symbols),
+            **generate_c("five_bar_generated", "five_bar",
+                         "python -m components.closed_chain.derive_five_bar",
+                         "Five-bar open-tree model from the sympy derivation.",
+                         c_functions, parameters, len(joint_symbols[0]))}
+
+
+def _python_source(functions, joint_symbols) -> str:
     printer = _Printer()
     parts = [HEADER,
              "from math import cos, sin  # noqa: F401",
@@ -208,8 +229,9 @@ def generate() -> str:
 
 
 def main():
-    TARGET.write_text(generate())
-    print(f"wrote {TARGET}")
+    for path, text in generate_all().items():
+        path.write_text(text)
+        print(f"wrote {path}")
 
 
 if __name__ == "__main__":

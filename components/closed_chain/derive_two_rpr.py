@@ -1,11 +1,13 @@
 """Development-time sympy derivation of the 2-RPR model (Ider, section 4.2; docs/references.md#ider-chapter).
 
-Writes ``two_rpr_generated.py`` (plain ``math``/numpy code, no sympy) beside this file::
+Writes ``two_rpr_generated.py`` (plain ``math``/numpy code, no sympy) beside this file,
+and its C twin ``components/native/two_rpr_generated.c`` / ``.h`` from the same
+expressions (:mod:`components.derive_c`)::
 
     python -m components.closed_chain.derive_two_rpr
 
-and :func:`generate` returns the same source text (the test regenerates it and checks
-that the committed file is current).
+:func:`generate` returns the Python source text and :func:`generate_all` every file's
+(the tests regenerate them and check that the committed files are current).
 
 Model
 -----
@@ -37,6 +39,8 @@ from pathlib import Path
 
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
+
+from components.derive_c import Function, generate_c
 
 OUTPUT = Path(__file__).with_name("two_rpr_generated.py")
 
@@ -163,18 +167,39 @@ def _function_source(name, arguments, matrix, doc):
     return "\n".join(lines) + "\n"
 
 
-def generate() -> str:
-    """Source text of ``two_rpr_generated.py``."""
+def _python_source(functions) -> str:
     parts = [HEADER.format(parameters=", ".join(PARAMETERS)), "",
              f"JOINTS = {JOINTS!r}", f"PARAMETERS = {PARAMETERS!r}", ""]
-    for name, (arguments, matrix, doc) in derive().items():
+    for name, (arguments, matrix, doc) in functions.items():
         parts.extend(["", _function_source(name, arguments, matrix, doc)])
     return "\n".join(parts)
 
 
+def generate() -> str:
+    """Source text of ``two_rpr_generated.py``."""
+    return _python_source(derive())
+
+
+def generate_all() -> dict:
+    """``{path: text}`` of ``two_rpr_generated.py`` and of its C twin
+    ``components/native/two_rpr_generated.c`` / ``.h`` (functions ``two_rpr_<name>``)."""
+    functions = derive()
+    q, qd, qdd, p = _symbols()
+    states = {"eta": q, "eta_d": qd, "eta_dd": qdd}
+    c_functions = [Function(name, [(a, list(states[a])) for a in arguments], matrix,
+                            doc.replace("``", ""))
+                   for name, (arguments, matrix, doc) in functions.items()]
+    return {OUTPUT: _python_source(functions),
+            **generate_c("two_rpr_generated", "two_rpr",
+                         "python -m components.closed_chain.derive_two_rpr",
+                         "2-RPR model functions (Ider, section 4.2) from the sympy derivation.",
+                         c_functions, [p[name] for name in PARAMETERS], len(JOINTS))}
+
+
 def main():
-    OUTPUT.write_text(generate())
-    print(f"wrote {OUTPUT}")
+    for path, text in generate_all().items():
+        path.write_text(text)
+        print(f"wrote {path}")
 
 
 if __name__ == "__main__":
