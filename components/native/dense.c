@@ -1,10 +1,13 @@
 /* Small dense linear algebra (see dense.h). */
 #include <math.h>
+#include <stddef.h>
 
 #include "dense.h"
 
-int dense_solve(int n, double *a, double *b) {
-    if (n < 1 || n > DENSE_MAX) return -1;
+/* The LU factorisation with partial pivoting of a, in place, applied to b as well (if not
+ * NULL); *swaps counts the row interchanges. -1 at an exactly zero pivot. */
+static int eliminate(int n, double *a, double *b, int *swaps) {
+    *swaps = 0;
     for (int k = 0; k < n; k++) {
         int pivot = k;
         for (int i = k + 1; i < n; i++)
@@ -16,23 +19,44 @@ int dense_solve(int n, double *a, double *b) {
                 a[k * n + j] = a[pivot * n + j];
                 a[pivot * n + j] = t;
             }
-            double t = b[k];
-            b[k] = b[pivot];
-            b[pivot] = t;
+            if (b != NULL) {
+                double t = b[k];
+                b[k] = b[pivot];
+                b[pivot] = t;
+            }
+            ++*swaps;
         }
         for (int i = k + 1; i < n; i++) {
             double factor = a[i * n + k] / a[k * n + k];
             a[i * n + k] = factor;
             for (int j = k + 1; j < n; j++) a[i * n + j] -= factor * a[k * n + j];
-            b[i] -= factor * b[k];
+            if (b != NULL) b[i] -= factor * b[k];
         }
     }
+    return 0;
+}
+
+int dense_solve(int n, double *a, double *b) {
+    int swaps;
+    if (n < 1 || n > DENSE_MAX || eliminate(n, a, b, &swaps) != 0) return -1;
     for (int i = n - 1; i >= 0; i--) {
         double sum = b[i];
         for (int j = i + 1; j < n; j++) sum -= a[i * n + j] * b[j];
         b[i] = sum / a[i * n + i];
     }
     return 0;
+}
+
+double dense_determinant(int n, double *a) {
+    int swaps;
+    if (eliminate(n, a, NULL, &swaps) != 0) return 0.0;
+    double sign = swaps % 2 ? -1.0 : 1.0, logarithm = 0.0;
+    for (int i = 0; i < n; i++) {
+        double u = a[i * n + i];
+        if (u < 0.0) sign = -sign;
+        logarithm += log(fabs(u));
+    }
+    return sign * exp(logarithm);
 }
 
 void dense_multiply(int rows, int columns, const double *a, const double *x, double *y) {

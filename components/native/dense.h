@@ -13,6 +13,11 @@
  * LinAlgError "Singular matrix") or n out of 1..DENSE_MAX. */
 int dense_solve(int n, double *a, double *b);
 
+/* det a (numpy.linalg.det: sign * exp(sum log |u_ii|) of the LU factorisation with
+ * partial pivoting, the sign from the interchanges and the pivots); a (n x n, n in
+ * 1..DENSE_MAX) is overwritten. 0 for an exactly singular a. */
+double dense_determinant(int n, double *a);
+
 /* y = A x for A (rows x columns). */
 void dense_multiply(int rows, int columns, const double *a, const double *x, double *y);
 

@@ -51,3 +51,19 @@ def test_multiply_is_the_matrix_product(dense):
     a, x, y = np.arange(6.0).reshape(2, 3), np.array([1.0, -2.0, 0.5]), np.zeros(2)
     dense.dense_multiply(2, 3, pointer(a), pointer(x), pointer(y))
     assert y.tolist() == (a @ x).tolist()
+
+
+@pytest.mark.parametrize("n", [1, 2, 5, 12])
+def test_determinant_is_numpys(dense, n):
+    """Random matrices: within 64 eps cond(A) of numpy.linalg.det (the same LU and the same
+    sign * exp(sum log |u_ii|)); a singular matrix has det 0."""
+    dense.dense_determinant.restype = ctypes.c_double
+    rng = np.random.default_rng(n)
+    for _ in range(100):
+        a = rng.normal(size=(n, n))
+        got = dense.dense_determinant(n, pointer(np.ascontiguousarray(a.copy())))
+        expected = np.linalg.det(a)
+        assert abs(got - expected) <= 64 * np.finfo(float).eps * np.linalg.cond(a) * abs(expected)
+    assert dense.dense_determinant(2, pointer(np.ones((2, 2)))) == 0.0
+    assert dense.dense_determinant(2, pointer(np.array([[0.0, 2.0], [3.0, 1.0]]))) == \
+        pytest.approx(-6.0, rel=1e-15)
