@@ -1,6 +1,8 @@
 """The native twin of the closed-chain models (issue 17): the C the derive scripts emit
 (components/native/two_rpr_generated.c, five_bar_generated.c) against the numpy code
-they emit from the same sympy expressions."""
+they emit from the same sympy expressions; the mechanisms (closed_chain_mechanism.c:
+parameters, inverse kinematics, det A, stroke) and the constrained forward dynamics
+(constrained_dynamics.c) against components/closed_chain."""
 from __future__ import annotations
 
 import ctypes
@@ -14,12 +16,16 @@ import pytest
 
 from components.closed_chain import five_bar_generated, two_rpr_generated
 from components.closed_chain.five_bar import FiveBarParameters
+from components.closed_chain.forward_dynamics import ConstrainedDynamics
+from components.closed_chain.mechanism import WorkspaceError
+from components.closed_chain.mechanisms import make_mechanism, parameter_defaults
 from components.closed_chain.two_rpr import TwoRPRParameters
 from orchestrator.build.host_loader import compiler
 
 NATIVE = Path(__file__).resolve().parents[2] / "components" / "native"
 #: The C files of the closed-chain models, compiled together for ctypes.
-SOURCES = ("two_rpr_generated", "five_bar_generated")
+SOURCES = ("two_rpr_generated", "five_bar_generated", "closed_chain_mechanism",
+           "constrained_dynamics", "checks", "dense")
 FUNCTIONS = ("task", "closure", "jacobian", "jacobian_rate", "jacobian_second_rate",
              "mass_matrix", "mass_matrix_rate", "bias", "bias_rate")
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
@@ -76,4 +82,133 @@ def test_generated_c_is_the_generated_python_on_random_points(library, prefix):
             got = call(library, f"{prefix}_{name}", states[:count] + [p], expected.size)
             scale = np.maximum(1.0, np.abs(expected))
             worst = max(worst, float(np.max(np.abs(got - expected) / scale)))
+    assert worst <= 1e-12, worst
+
+
+REPR = ctypes.CFUNCTYPE(None, ctypes.c_double, ctypes.c_void_p, ctypes.c_size_t)
+
+
+@REPR
+def python_repr(value, out, size):
+    """Python's repr, as the FMU's block_repr writes it."""
+    text = repr(value).encode()[:size - 1] + b"\0"
+    ctypes.memmove(out, text, len(text))
+
+
+class Native:
+    """A mechanism of closed_chain_mechanism.c, made from the values of its dataclass."""
+
+    def __init__(self, library, name: str, values: dict):
+        self.library = library
+        library.mechanism_kind.restype = ctypes.c_void_p
+        for function in ("mechanism_det_a", "mechanism_singularity_angle"):
+            getattr(library, function).restype = ctypes.c_double
+        self.kind = library.mechanism_kind(name.encode())
+        self.handle = ctypes.create_string_buffer(4096)
+        self.error = ctypes.create_string_buffer(2048)
+        fields = {**parameter_defaults(name), **values}
+        self.status = library.mechanism_make(self.handle, ctypes.c_void_p(self.kind),
+                                             pointer(np.array(list(fields.values()))),
+                                             python_repr, self.error, len(self.error))
+        self.joints = 5 if name == "2rpr" else 4
+
+    def message(self) -> str:
+        return self.error.value.decode()
+
+    def inverse_kinematics(self, x):
+        eta = np.zeros(self.joints)
+        status = self.library.mechanism_inverse_kinematics(
+            self.handle, pointer(np.asarray(x, dtype=float)), eta.ctypes.data_as(ctypes.c_void_p),
+            python_repr, self.error, len(self.error))
+        return eta if status == 0 else None
+
+    def step(self, eta, eta_d, h, force, rate, substeps):
+        eta, eta_d = np.array(eta, dtype=float), np.array(eta_d, dtype=float)
+        status = self.library.constrained_step(
+            self.handle, eta.ctypes.data_as(ctypes.c_void_p), eta_d.ctypes.data_as(ctypes.c_void_p),
+            ctypes.c_double(h), pointer(np.asarray(force, dtype=float)),
+            pointer(np.asarray(rate, dtype=float)), substeps)
+        assert status == 0
+        return eta, eta_d
+
+    def det_a(self, eta):
+        return self.library.mechanism_det_a(self.handle, pointer(eta))
+
+    def singularity_angle(self, eta):
+        return self.library.mechanism_singularity_angle(self.handle, pointer(eta))
+
+
+def python_message(build) -> str:
+    with pytest.raises(ValueError) as raised:
+        build()
+    return str(raised.value)
+
+
+@pytest.mark.parametrize("name, values", [
+    ("2rpr", {"a": 0.0}), ("2rpr", {"alpha": float("nan")}), ("2rpr", {"I3": 0.0}),
+    ("2rpr", {"g5": -1e-3}), ("2rpr", {"gravity": float("inf")}), ("2rpr", {"zeta_min": -1.0}),
+    ("2rpr", {"zeta_min": 0.5, "zeta_max": 0.5}), ("2rpr", {"zeta_max": float("nan")}),
+    ("2rpr", {"m2": 0.1 + 0.2 - 0.3 - 1.0}),
+    ("fivebar", {"r2": 0.0}), ("fivebar", {"g3": 0.9}), ("fivebar", {"g1": -0.25}),
+    ("fivebar", {"mP": -1.0}), ("fivebar", {"I4": float("inf")}), ("fivebar", {"d": -0.1}),
+])
+def test_bad_parameters_give_the_python_message(library, name, values):
+    native = Native(library, name, values)
+    assert native.status == -1
+    assert native.message() == python_message(lambda: make_mechanism(name, values))
+
+
+@pytest.mark.parametrize("name", ["2rpr", "fivebar"])
+def test_inverse_kinematics_is_pythons(library, name):
+    """Random poses, in and out of the workspace: the same joints within 1e-12, or the
+    same WorkspaceError."""
+    mechanism, native = make_mechanism(name), Native(library, name, {})
+    assert native.status == 0
+    rng = np.random.default_rng(3)
+    solved = refused = 0
+    worst = 0.0
+    for _ in range(300):
+        x = (rng.uniform([-3.0, -3.0, -7.0], [4.0, 3.0, 7.0]) if name == "2rpr"
+             else rng.uniform([-2.6, -2.6], [2.8, 2.6]))
+        eta = native.inverse_kinematics(x)
+        try:
+            expected = mechanism.inverse_kinematics(x)[0]
+        except WorkspaceError as error:
+            assert eta is None and native.message() == f"WorkspaceError: {error}"
+            refused += 1
+            continue
+        assert eta is not None, native.message()
+        worst = max(worst, float(np.max(np.abs(eta - expected))))
+        assert native.det_a(eta) == pytest.approx(mechanism.det_a(expected), rel=1e-12,
+                                                   abs=1e-12)
+        assert native.singularity_angle(eta) == pytest.approx(
+            mechanism.singularity_angle(expected), rel=1e-12, abs=1e-12)
+        solved += 1
+    assert solved > 50 and refused > 50
+    assert worst <= 1e-12, worst
+
+
+@pytest.mark.parametrize("name, x0, force, rate", [
+    ("2rpr", [0.8, 0.916, 320 * np.pi / 180], [5.0, 30.0, 20.0], [-20.0, 50.0, -40.0]),
+    ("fivebar", [0.8, 0.916], [-150.0, -40.0], [300.0, 100.0]),
+])
+def test_constrained_dynamics_is_pythons_over_a_run(library, name, x0, force, rate):
+    """400 steps of 1 ms, 2 RK4 substeps each, under a first-order hold: eta and eta_d of
+    the C and of ConstrainedDynamics within 1e-12 (relative, absolute below 1) all along
+    (measured: 9e-15, 5e-15; numpy's BLAS products sum in another order than the C); the
+    motion is not trivial (the joints move by more than 0.05 rad or m)."""
+    mechanism, native = make_mechanism(name), Native(library, name, {})
+    dynamics = ConstrainedDynamics(mechanism)
+    eta = mechanism.inverse_kinematics(x0)[0]
+    eta_d = np.zeros_like(eta)
+    c_eta, c_eta_d = eta.copy(), eta_d.copy()
+    h, worst, start = 1e-3, 0.0, eta.copy()
+    for k in range(400):
+        f = np.array(force) * np.cos(7.0 * k * h)
+        eta, eta_d = dynamics.step(eta, eta_d, k * h, h, f, np.array(rate), substeps=2)
+        c_eta, c_eta_d = native.step(c_eta, c_eta_d, h, f, rate, 2)
+        for got, expected in ((c_eta, eta), (c_eta_d, eta_d)):
+            worst = max(worst, float(np.max(np.abs(got - expected)
+                                            / np.maximum(1.0, np.abs(expected)))))
+    assert np.max(np.abs(eta - start)) > 0.05
     assert worst <= 1e-12, worst

@@ -1,0 +1,29 @@
+/*
+ * Validation of real numbers with the messages of components/checks.py (real_number),
+ * for the native models (issue 17: the same messages as the Python build).
+ */
+#ifndef MCOSIM_CHECKS_H
+#define MCOSIM_CHECKS_H
+
+#include <stddef.h>
+
+/* How a double is written as Python's repr() writes a float (the FMU passes block_repr). */
+typedef void (*Repr)(double value, char *out, size_t size);
+
+/* The bounds of real_number: a NULL text shows the bound's value. */
+typedef struct {
+    int has_minimum, strict, has_maximum, strict_maximum, infinite_allowed;
+    double minimum, maximum;
+    const char *minimum_text, *maximum_text;
+} Bounds;
+
+/* checks._shown: "%g" if that reads back exactly, else repr (all digits). */
+void checks_shown(double number, Repr repr, char *out, size_t size);
+
+/* checks.real_number: 0 if value is within the bounds (and finite unless infinities are
+ * allowed; NaN never is), else -1 with "<label> = <value>[ <unit>] is out of range: must
+ * be <requirement>" in error. */
+int checks_real_number(double value, const char *label, const char *unit, const Bounds *bounds,
+                       Repr repr, char *error, size_t size);
+
+#endif
