@@ -30,7 +30,14 @@ typedef struct {
     enum Causality causality;
     double start, minimum, maximum;  /* the range: -inf / inf where the XML has none */
     const char *unit;
+    /* A String parameter (fmus/block.py, choice_parameter): its start value and its
+     * choices as the Python build lists them ("a, b"); both NULL for a Real variable. */
+    const char *text_start, *choices;
 } Variable;
+
+/* Room for the value of a String parameter, its terminating NUL included (a longer
+ * value is refused at the set). */
+#define BLOCK_TEXT_SIZE 256
 
 typedef struct Block Block;
 
@@ -58,6 +65,7 @@ struct Block {
     size_t count;
     double time;            /* the current communication point [s] (block.py: time) */
     double *values;         /* by position in variables */
+    char (*texts)[BLOCK_TEXT_SIZE];  /* by position: a String parameter's value, else "" */
     void *state;            /* the model's, state_size bytes */
     char *error;            /* the failure of the instance, or NULL */
     size_t error_size;
@@ -67,6 +75,9 @@ struct Block {
 int block_index(const Block *block, const char *name);
 double block_value(const Block *block, const char *name);
 void block_set(Block *block, const char *name, double value);
+/* The value of the String parameter ``name`` (one of its choices once the instance has
+ * left initialisation mode). */
+const char *block_text(const Block *block, const char *name);
 
 /* Report an invalid value: the instance fails with this message (printf format), which
  * the FMI layer logs with status Error. Returns -1 for ``return block_invalid(...)``. */

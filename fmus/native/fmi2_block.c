@@ -44,6 +44,10 @@ void block_set(Block *block, const char *name, double value) {
     block->values[block_index(block, name)] = value;
 }
 
+const char *block_text(const Block *block, const char *name) {
+    return block->texts[block_index(block, name)];
+}
+
 int block_invalid(Block *block, const char *format, ...) {
     va_list arguments;
     va_start(arguments, format);
@@ -65,6 +69,38 @@ void block_repr(double value, char *out, size_t size) {
     }
 }
 
+/* ``text`` as Python's repr() writes a str: in single quotes unless it holds one and no
+ * double quote, with backslash escapes for the quote, the backslash and the ASCII control
+ * characters (other bytes as they are: UTF-8 text stays readable, as Python shows it). */
+static void text_repr(const char *text, char *out, size_t size) {
+    char quote = strchr(text, '\'') != NULL && strchr(text, '"') == NULL ? '"' : '\'';
+    size_t used = (size_t)snprintf(out, size, "%c", quote);
+    for (const unsigned char *c = (const unsigned char *)text; *c && used < size; c++) {
+        const char *escape = *c == '\\' ? "\\\\" : *c == '\n' ? "\\n" : *c == '\r' ? "\\r"
+                           : *c == '\t' ? "\\t" : NULL;
+        if (escape != NULL)
+            used += (size_t)snprintf(out + used, size - used, "%s", escape);
+        else if (*c == (unsigned char)quote)
+            used += (size_t)snprintf(out + used, size - used, "\\%c", quote);
+        else if (*c < 0x20 || *c == 0x7f)
+            used += (size_t)snprintf(out + used, size - used, "\\x%02x", *c);
+        else
+            used += (size_t)snprintf(out + used, size - used, "%c", *c);
+    }
+    if (used < size) snprintf(out + used, size - used, "%c", quote);
+}
+
+static int is_text(const Variable *variable) { return variable->choices != NULL; }
+
+/* Whether ``value`` is one of ``choices`` ("a, b"). */
+static int is_choice(const char *value, const char *choices) {
+    for (const char *choice = choices; ; choice += strcspn(choice, ",") + 2) {
+        size_t length = strcspn(choice, ",");
+        if (length == strlen(value) && strncmp(choice, value, length) == 0) return 1;
+        if (choice[length] == '\0') return 0;
+    }
+}
+
 static int unusual(double value) {
     return value != 0.0 && (!isfinite(value) || fabs(value) < 1e-100 || fabs(value) > 1e100);
 }
@@ -72,23 +108,31 @@ static int unusual(double value) {
 void block_context(const Block *block, char *out, size_t size) {
     int shown[64], count = 0, far = 0;
     for (size_t i = 0; i < block->count && count < 64; i++)
-        if (block->variables[i].causality != OUTPUT && unusual(block->values[i]))
+        if (block->variables[i].causality != OUTPUT && !is_text(&block->variables[i]) &&
+                unusual(block->values[i]))
             shown[count++] = (int)i, far = 1;
     if (!far) {
         for (size_t i = 0; i < block->count && count < 64; i++)
             if (block->variables[i].causality == INPUT) shown[count++] = (int)i;
         for (size_t i = 0; i < block->count && count < 64; i++)
             if (block->variables[i].causality == PARAMETER &&
-                    block->values[i] != block->variables[i].start)
+                    (is_text(&block->variables[i]) ?
+                     strcmp(block->texts[i], block->variables[i].text_start) != 0 :
+                     block->values[i] != block->variables[i].start))
                 shown[count++] = (int)i;
     }
     if (count == 0) { snprintf(out, size, "with the default parameters"); return; }
     size_t used = (size_t)snprintf(out, size, "%s: ", far ?
         "values far outside the usual range" : "inputs and parameters set");
-    for (int k = 0; k < count && k < 8 && used < size; k++)
-        used += (size_t)snprintf(out + used, size - used, "%s%s = %.6g", k ? ", " : "",
-                                 block->variables[shown[k]].name,
-                                 block->values[shown[k]]);
+    for (int k = 0; k < count && k < 8 && used < size; k++) {
+        char value[4 * BLOCK_TEXT_SIZE];
+        if (is_text(&block->variables[shown[k]]))
+            text_repr(block->texts[shown[k]], value, sizeof value);
+        else
+            snprintf(value, sizeof value, "%.6g", block->values[shown[k]]);
+        used += (size_t)snprintf(out + used, size - used, "%s%s = %s", k ? ", " : "",
+                                 block->variables[shown[k]].name, value);
+    }
     if (count > 8 && used < size) snprintf(out + used, size - used, ", ...");
 }
 
@@ -141,13 +185,22 @@ static fmi2Status hook_failed(Instance *instance, const char *call) {
     return fmi2Error;
 }
 
-/* The parameter ranges of the model description (fmus/block.py, _check_parameter_ranges). */
+/* The choices, then the ranges of the parameters (fmus/block.py, _check_parameter_ranges). */
 static int check_parameters(Instance *instance) {
     Block *block = &instance->block;
     for (size_t i = 0; i < block->count; i++) {
         const Variable *v = &block->variables[i];
+        if (is_text(v) && !is_choice(block->texts[i], v->choices)) {
+            char text[4 * BLOCK_TEXT_SIZE];
+            text_repr(block->texts[i], text, sizeof text);
+            return block_invalid(block, "parameter %s = %s is not one of: %s", v->name, text,
+                                 v->choices);
+        }
+    }
+    for (size_t i = 0; i < block->count; i++) {
+        const Variable *v = &block->variables[i];
         double value = block->values[i];
-        if (v->causality != PARAMETER) continue;
+        if (v->causality != PARAMETER || is_text(v)) continue;
         if (!isfinite(value) || value < v->minimum || value > v->maximum) {
             char text[64];
             block_repr(value, text, sizeof text);
@@ -200,6 +253,15 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
     return fmi2OK;
 }
 
+/* Every variable at its start value. */
+static void start_values(Block *block) {
+    for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++) {
+        block->values[i] = MODEL_VARIABLES[i].start;
+        snprintf(block->texts[i], BLOCK_TEXT_SIZE, "%s",
+                 is_text(&MODEL_VARIABLES[i]) ? MODEL_VARIABLES[i].text_start : "");
+    }
+}
+
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
                               fmi2String resources, const fmi2CallbackFunctions *callbacks,
                               fmi2Boolean visible, fmi2Boolean logging) {
@@ -218,20 +280,21 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     }
     Instance *instance = calloc(1, sizeof *instance);
     double *values = calloc(MODEL_VARIABLE_COUNT, sizeof *values);
+    char (*texts)[BLOCK_TEXT_SIZE] = calloc(MODEL_VARIABLE_COUNT, sizeof *texts);
     void *state = calloc(1, MODEL.state_size ? MODEL.state_size : 1);
     char *error = calloc(1, 1024);
     char *copy = malloc(strlen(name) + 1);
-    if (!instance || !values || !state || !error || !copy) {
-        free(instance); free(values); free(state); free(error); free(copy);
+    if (!instance || !values || !texts || !state || !error || !copy) {
+        free(instance); free(values); free(texts); free(state); free(error); free(copy);
         return NULL;
     }
     strcpy(copy, name);
     instance->name = copy;
     instance->callbacks = *callbacks;
     instance->block = (Block){.variables = MODEL_VARIABLES, .count = MODEL_VARIABLE_COUNT,
-                              .values = values, .state = state, .error = error,
-                              .error_size = 1024};
-    for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++) values[i] = MODEL_VARIABLES[i].start;
+                              .values = values, .texts = texts, .state = state,
+                              .error = error, .error_size = 1024};
+    start_values(&instance->block);
     instance->stale = 1;
     return instance;
 }
@@ -240,6 +303,7 @@ void fmi2FreeInstance(fmi2Component c) {
     Instance *instance = c;
     if (instance == NULL) return;
     free(instance->block.values);
+    free(instance->block.texts);
     free(instance->block.state);
     free(instance->block.error);
     free(instance->name);
@@ -294,8 +358,7 @@ fmi2Status fmi2Terminate(fmi2Component c) {
 
 fmi2Status fmi2Reset(fmi2Component c) {
     Instance *instance = c;
-    for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++)
-        instance->block.values[i] = MODEL_VARIABLES[i].start;
+    start_values(&instance->block);
     memset(instance->block.state, 0, MODEL.state_size ? MODEL.state_size : 1);
     instance->mode = INSTANTIATED;
     instance->error[0] = '\0';
@@ -306,10 +369,55 @@ fmi2Status fmi2Reset(fmi2Component c) {
 }
 
 /* ------------------------------------------------------------------ values */
-static int position(fmi2ValueReference reference) {
+/* The position of the String (``text``) or Real variable ``reference``; -1 if none. */
+static int position(fmi2ValueReference reference, int text) {
     for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++)
-        if (MODEL_VARIABLES[i].reference == reference) return (int)i;
+        if (MODEL_VARIABLES[i].reference == reference && is_text(&MODEL_VARIABLES[i]) == text)
+            return (int)i;
     return -1;
+}
+
+/* A get of ``reference``, which is no ``noun`` variable (fmus/block.py, _get_values). */
+static fmi2Status no_variable(Instance *instance, const char *call, const char *noun,
+                              fmi2ValueReference reference) {
+    char reason[128];
+    snprintf(reason, sizeof reason, "value reference(s) [%u] are not %s variables of this FMU",
+             reference, noun);
+    return refuse(instance, call, reason);
+}
+
+/* Where a set of ``reference`` goes (fmus/block.py, _set_values): the position of its
+ * String (``text``) or Real parameter or input, or -1 with the refusal logged. */
+static int settable(Instance *instance, const char *call, const char *noun,
+                    fmi2ValueReference reference, int text) {
+    char reason[160];
+    int i = position(reference, text);
+    if (i < 0 || MODEL_VARIABLES[i].causality == OUTPUT) {
+        snprintf(reason, sizeof reason, "value reference %u is no %s parameter or input of "
+                 "this FMU", reference, noun);
+        refuse(instance, call, reason);
+        return -1;
+    }
+    if (MODEL_VARIABLES[i].causality == PARAMETER && instance->mode == STEPPING) {
+        char fixed[160];
+        snprintf(reason, sizeof reason, "parameter %s is fixed: it cannot change after "
+                 "initialisation", MODEL_VARIABLES[i].name);
+        snprintf(fixed, sizeof fixed, "fmi2Set(%s)", MODEL_VARIABLES[i].name);
+        refuse(instance, fixed, reason);
+        return -1;
+    }
+    return i;
+}
+
+/* After a set of variable ``i``: a parameter is built anew; the outputs are stale. */
+static void was_set(Instance *instance, int i) {
+    if (MODEL_VARIABLES[i].causality == PARAMETER) instance->built = 0;
+    instance->stale = 1;
+}
+
+static fmi2Status refuse_after_terminate(Instance *instance, const char *call) {
+    return refuse(instance, call, "not allowed after terminate; a value can be set only "
+                  "before terminate");
 }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
@@ -319,13 +427,10 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
             refresh(instance) != 0)
         return hook_failed(instance, "fmi2GetReal");
     for (size_t k = 0; k < n; k++) {
-        int i = position(vr[k]);
+        int i = position(vr[k], 0);
         if (i < 0) {
-            char reason[128];
-            snprintf(reason, sizeof reason, "value reference(s) [%u] are not Real variables "
-                     "of this FMU", vr[k]);
             value[k] = 0.0;
-            return refuse(instance, "fmi2GetReal", reason);
+            return no_variable(instance, "fmi2GetReal", "Real", vr[k]);
         }
         value[k] = instance->block.values[i];
     }
@@ -335,41 +440,61 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        const fmi2Real value[]) {
     Instance *instance = c;
-    if (instance->mode == TERMINATED)
-        return refuse(instance, "fmi2SetReal", "not allowed after terminate; a value can be "
-                      "set only before terminate");
+    if (instance->mode == TERMINATED) return refuse_after_terminate(instance, "fmi2SetReal");
     for (size_t k = 0; k < n; k++) {
-        int i = position(vr[k]);
-        char reason[160];
-        if (i < 0 || MODEL_VARIABLES[i].causality == OUTPUT) {
-            snprintf(reason, sizeof reason, "value reference %u is no Real parameter or input "
-                     "of this FMU", vr[k]);
-            return refuse(instance, "fmi2SetReal", reason);
-        }
-        if (MODEL_VARIABLES[i].causality == PARAMETER && instance->mode == STEPPING) {
-            snprintf(reason, sizeof reason, "parameter %s is fixed: it cannot change after "
-                     "initialisation", MODEL_VARIABLES[i].name);
-            char call[160];
-            snprintf(call, sizeof call, "fmi2Set(%s)", MODEL_VARIABLES[i].name);
-            return refuse(instance, call, reason);
-        }
+        int i = settable(instance, "fmi2SetReal", "Real", vr[k], 0);
+        if (i < 0) return fmi2Error;
         instance->block.values[i] = value[k];
-        if (MODEL_VARIABLES[i].causality == PARAMETER) instance->built = 0;
-        instance->stale = 1;
+        was_set(instance, i);
     }
     return fmi2OK;
 }
 
-/* This FMU has only Real variables: every other accessor refuses its references. */
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                         fmi2String value[]) {
+    Instance *instance = c;
+    for (size_t k = 0; k < n; k++) {
+        int i = position(vr[k], 1);
+        if (i < 0) {
+            value[k] = "";
+            return no_variable(instance, "fmi2GetString", "String", vr[k]);
+        }
+        value[k] = instance->block.texts[i];
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                         const fmi2String value[]) {
+    Instance *instance = c;
+    if (instance->mode == TERMINATED) return refuse_after_terminate(instance, "fmi2SetString");
+    for (size_t k = 0; k < n; k++) {
+        int i = settable(instance, "fmi2SetString", "String", vr[k], 1);
+        if (i < 0) return fmi2Error;
+        if (value[k] == NULL || strlen(value[k]) >= BLOCK_TEXT_SIZE) {
+            char reason[160];
+            if (value[k] == NULL)
+                snprintf(reason, sizeof reason, "the value of %s is no string (NULL)",
+                         MODEL_VARIABLES[i].name);
+            else
+                snprintf(reason, sizeof reason, "the value of %s is longer than the %d bytes "
+                         "this native build holds", MODEL_VARIABLES[i].name,
+                         BLOCK_TEXT_SIZE - 1);
+            return refuse(instance, "fmi2SetString", reason);
+        }
+        strcpy(instance->block.texts[i], value[k]);
+        was_set(instance, i);
+    }
+    return fmi2OK;
+}
+
+/* This FMU has no Integer nor Boolean variables: those accessors refuse every reference. */
 #define NO_VARIABLES_OF(TYPE, CTYPE)                                                       \
     fmi2Status fmi2Get##TYPE(fmi2Component c, const fmi2ValueReference vr[], size_t n,    \
                              CTYPE value[]) {                                             \
         (void)value;                                                                      \
         if (n == 0) return fmi2OK;                                                        \
-        char reason[128];                                                                 \
-        snprintf(reason, sizeof reason, "value reference(s) [%u] are not " #TYPE          \
-                 " variables of this FMU", vr[0]);                                        \
-        return refuse(c, "fmi2Get" #TYPE, reason);                                        \
+        return no_variable(c, "fmi2Get" #TYPE, #TYPE, vr[0]);                            \
     }                                                                                     \
     fmi2Status fmi2Set##TYPE(fmi2Component c, const fmi2ValueReference vr[], size_t n,    \
                              const CTYPE value[]) {                                       \
@@ -382,7 +507,6 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     }
 NO_VARIABLES_OF(Integer, fmi2Integer)
 NO_VARIABLES_OF(Boolean, fmi2Boolean)
-NO_VARIABLES_OF(String, fmi2String)
 
 /* ------------------------------------------------------------------ step */
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_rollback) {
@@ -488,7 +612,7 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
 
 /* ------------------------------------------------------------------ saved state */
 /* A saved state: everything that defines the instance's future (fmus/block.py: values,
- * the model's state, the time, the mode, the failure, the stale and built flags), as one
+ * String values, the model's state, the time, the mode, the failure, the stale and built flags), as one
  * block of bytes that is also its serialized form, after a header naming the GUID and
  * the sizes (a state of another FMU or build is refused at the set). */
 typedef struct {
@@ -501,8 +625,12 @@ typedef struct {
     char error[2048];
 } StateHeader;
 
+/* The sizes of the parts after the header: the values, the String values. */
+#define VALUE_BYTES (MODEL_VARIABLE_COUNT * sizeof(double))
+#define TEXT_BYTES (MODEL_VARIABLE_COUNT * BLOCK_TEXT_SIZE)
+
 static size_t state_bytes(void) {
-    return sizeof(StateHeader) + MODEL_VARIABLE_COUNT * sizeof(double) + MODEL.state_size;
+    return sizeof(StateHeader) + VALUE_BYTES + TEXT_BYTES + MODEL.state_size;
 }
 
 static void header_of(StateHeader *header) {
@@ -526,8 +654,9 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
     header.built = instance->built;
     memcpy(header.error, instance->error, sizeof header.error);
     memcpy(bytes, &header, sizeof header);
-    memcpy(bytes + sizeof header, instance->block.values, MODEL_VARIABLE_COUNT * sizeof(double));
-    memcpy(bytes + sizeof header + MODEL_VARIABLE_COUNT * sizeof(double), instance->block.state,
+    memcpy(bytes + sizeof header, instance->block.values, VALUE_BYTES);
+    memcpy(bytes + sizeof header + VALUE_BYTES, instance->block.texts, TEXT_BYTES);
+    memcpy(bytes + sizeof header + VALUE_BYTES + TEXT_BYTES, instance->block.state,
            MODEL.state_size);
     *state = bytes;
     return fmi2OK;
@@ -545,8 +674,9 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
         return refuse(instance, "fmi2SetFMUstate", "refused: the state is of another FMU or "
                       "build");
     const unsigned char *bytes = state;
-    memcpy(instance->block.values, bytes + sizeof header, MODEL_VARIABLE_COUNT * sizeof(double));
-    memcpy(instance->block.state, bytes + sizeof header + MODEL_VARIABLE_COUNT * sizeof(double),
+    memcpy(instance->block.values, bytes + sizeof header, VALUE_BYTES);
+    memcpy(instance->block.texts, bytes + sizeof header + VALUE_BYTES, TEXT_BYTES);
+    memcpy(instance->block.state, bytes + sizeof header + VALUE_BYTES + TEXT_BYTES,
            MODEL.state_size);
     instance->mode = header.mode;
     instance->block.time = header.time;

@@ -24,13 +24,19 @@ def described(path: Path) -> list:
 
 @contextlib.contextmanager
 def instance_in_initialization(path: Path, parameters: dict):
-    """An instance of ``path`` with the ``parameters`` set, in initialisation mode."""
-    instance = open_instance("instance", FmuInterface.read(path))
+    """An instance of ``path`` with the ``parameters`` set as given (no range check on
+    the host's side), in initialisation mode."""
+    interface = FmuInterface.read(path)
+    instance = open_instance("instance", interface)
     try:
         instance.instantiate(0.0, None)
-        p = instance.transfer(list(parameters))
-        p.values[:] = list(parameters.values())
-        instance.set_reals(p)
+        reals = {n: v for n, v in parameters.items() if interface.ports[n].type == "Real"}
+        if reals:
+            p = instance.transfer(list(reals))
+            p.values[:] = list(reals.values())
+            instance.set_reals(p)
+        for name in [n for n in parameters if n not in reals]:  # a String: a choice
+            instance._set(name, interface.ports[name], parameters[name])
         instance.enter_initialization_mode()
         yield instance
     finally:
