@@ -33,6 +33,9 @@ typedef struct {
     /* A String parameter (fmus/block.py, choice_parameter): its start value and its
      * choices as the Python build lists them ("a, b"); both NULL for a Real variable. */
     const char *text_start, *choices;
+    /* 1 for an Integer parameter (fmus/block.py, integer_parameter), its value held in
+     * values as a double; 0 for any other variable. */
+    int integer;
 } Variable;
 
 /* Room for the value of a String parameter, its terminating NUL included (a longer

@@ -92,6 +92,12 @@ static void text_repr(const char *text, char *out, size_t size) {
 
 static int is_text(const Variable *variable) { return variable->choices != NULL; }
 
+/* The FMI type of a variable, for the accessors: Real, String (a choice) or Integer. */
+enum Kind { REAL_KIND, TEXT_KIND, INTEGER_KIND };
+static enum Kind kind_of(const Variable *variable) {
+    return is_text(variable) ? TEXT_KIND : variable->integer ? INTEGER_KIND : REAL_KIND;
+}
+
 /* Whether ``value`` is one of ``choices`` ("a, b"). */
 static int is_choice(const char *value, const char *choices) {
     for (const char *choice = choices; ; choice += strcspn(choice, ",") + 2) {
@@ -203,7 +209,8 @@ static int check_parameters(Instance *instance) {
         if (v->causality != PARAMETER || is_text(v)) continue;
         if (!isfinite(value) || value < v->minimum || value > v->maximum) {
             char text[64];
-            block_repr(value, text, sizeof text);
+            if (v->integer) snprintf(text, sizeof text, "%.0f", value);  /* a Python int */
+            else block_repr(value, text, sizeof text);
             block_invalid(block, "parameter %s = %s is out of range: allowed [%g, %g]%s%s",
                           v->name, text, v->minimum, v->maximum, v->unit[0] ? " " : "",
                           v->unit);
@@ -369,10 +376,10 @@ fmi2Status fmi2Reset(fmi2Component c) {
 }
 
 /* ------------------------------------------------------------------ values */
-/* The position of the String (``text``) or Real variable ``reference``; -1 if none. */
-static int position(fmi2ValueReference reference, int text) {
+/* The position of the variable ``reference`` of that kind; -1 if none. */
+static int position(fmi2ValueReference reference, enum Kind kind) {
     for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++)
-        if (MODEL_VARIABLES[i].reference == reference && is_text(&MODEL_VARIABLES[i]) == text)
+        if (MODEL_VARIABLES[i].reference == reference && kind_of(&MODEL_VARIABLES[i]) == kind)
             return (int)i;
     return -1;
 }
@@ -387,11 +394,11 @@ static fmi2Status no_variable(Instance *instance, const char *call, const char *
 }
 
 /* Where a set of ``reference`` goes (fmus/block.py, _set_values): the position of its
- * String (``text``) or Real parameter or input, or -1 with the refusal logged. */
+ * parameter or input of that kind, or -1 with the refusal logged. */
 static int settable(Instance *instance, const char *call, const char *noun,
-                    fmi2ValueReference reference, int text) {
+                    fmi2ValueReference reference, enum Kind kind) {
     char reason[160];
-    int i = position(reference, text);
+    int i = position(reference, kind);
     if (i < 0 || MODEL_VARIABLES[i].causality == OUTPUT) {
         snprintf(reason, sizeof reason, "value reference %u is no %s parameter or input of "
                  "this FMU", reference, noun);
@@ -427,7 +434,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
             refresh(instance) != 0)
         return hook_failed(instance, "fmi2GetReal");
     for (size_t k = 0; k < n; k++) {
-        int i = position(vr[k], 0);
+        int i = position(vr[k], REAL_KIND);
         if (i < 0) {
             value[k] = 0.0;
             return no_variable(instance, "fmi2GetReal", "Real", vr[k]);
@@ -442,7 +449,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     Instance *instance = c;
     if (instance->mode == TERMINATED) return refuse_after_terminate(instance, "fmi2SetReal");
     for (size_t k = 0; k < n; k++) {
-        int i = settable(instance, "fmi2SetReal", "Real", vr[k], 0);
+        int i = settable(instance, "fmi2SetReal", "Real", vr[k], REAL_KIND);
         if (i < 0) return fmi2Error;
         instance->block.values[i] = value[k];
         was_set(instance, i);
@@ -454,7 +461,7 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
                          fmi2String value[]) {
     Instance *instance = c;
     for (size_t k = 0; k < n; k++) {
-        int i = position(vr[k], 1);
+        int i = position(vr[k], TEXT_KIND);
         if (i < 0) {
             value[k] = "";
             return no_variable(instance, "fmi2GetString", "String", vr[k]);
@@ -469,7 +476,7 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     Instance *instance = c;
     if (instance->mode == TERMINATED) return refuse_after_terminate(instance, "fmi2SetString");
     for (size_t k = 0; k < n; k++) {
-        int i = settable(instance, "fmi2SetString", "String", vr[k], 1);
+        int i = settable(instance, "fmi2SetString", "String", vr[k], TEXT_KIND);
         if (i < 0) return fmi2Error;
         if (value[k] == NULL || strlen(value[k]) >= BLOCK_TEXT_SIZE) {
             char reason[160];
@@ -488,7 +495,34 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     return fmi2OK;
 }
 
-/* This FMU has no Integer nor Boolean variables: those accessors refuse every reference. */
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          fmi2Integer value[]) {
+    Instance *instance = c;
+    for (size_t k = 0; k < n; k++) {
+        int i = position(vr[k], INTEGER_KIND);
+        if (i < 0) {
+            value[k] = 0;
+            return no_variable(instance, "fmi2GetInteger", "Integer", vr[k]);
+        }
+        value[k] = (fmi2Integer)instance->block.values[i];
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          const fmi2Integer value[]) {
+    Instance *instance = c;
+    if (instance->mode == TERMINATED) return refuse_after_terminate(instance, "fmi2SetInteger");
+    for (size_t k = 0; k < n; k++) {
+        int i = settable(instance, "fmi2SetInteger", "Integer", vr[k], INTEGER_KIND);
+        if (i < 0) return fmi2Error;
+        instance->block.values[i] = value[k];
+        was_set(instance, i);
+    }
+    return fmi2OK;
+}
+
+/* This FMU has no Boolean variables: those accessors refuse every reference. */
 #define NO_VARIABLES_OF(TYPE, CTYPE)                                                       \
     fmi2Status fmi2Get##TYPE(fmi2Component c, const fmi2ValueReference vr[], size_t n,    \
                              CTYPE value[]) {                                             \
@@ -505,7 +539,6 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
                  "input of this FMU", vr[0]);                                             \
         return refuse(c, "fmi2Set" #TYPE, reason);                                        \
     }
-NO_VARIABLES_OF(Integer, fmi2Integer)
 NO_VARIABLES_OF(Boolean, fmi2Boolean)
 
 /* ------------------------------------------------------------------ step */

@@ -87,25 +87,28 @@ def _variable_row(model: str, variable) -> str:
     parameter with its start value and its choices (from its description)."""
     text = variable.type == "String" and variable.causality == "parameter" and \
         CHOICES in (variable.description or "") and variable.description.endswith(")")
-    if not (variable.type == "Real" or text) or variable.causality not in CAUSALITIES:
+    integer = variable.type == "Integer" and variable.causality == "parameter"
+    if not (variable.type == "Real" or text or integer) or variable.causality not in CAUSALITIES:
         raise BuildError(f"{model}: variable {variable.name} ({variable.type} "
                          f"{variable.causality}) is not supported by the native runtime (Real "
-                         f"parameters, inputs and outputs and String choice parameters only)")
+                         f"parameters, inputs and outputs, String choice parameters and "
+                         f"Integer parameters only)")
     if text:
         choices = variable.description.rsplit(CHOICES, 1)[1][:-1]
         return (f'    {{"{variable.name}", {variable.valueReference}, PARAMETER, 0.0, '
                 f'-INFINITY, INFINITY, "", {_c_string(variable.start)}, '
-                f'{_c_string(choices)}}},')
+                f'{_c_string(choices)}, 0}},')
     return (f'    {{"{variable.name}", {variable.valueReference}, '
             f'{CAUSALITIES[variable.causality]}, {_c_number(variable.start, 0.0)}, '
             f'{_c_number(variable.min, -math.inf)}, {_c_number(variable.max, math.inf)}, '
-            f'{_c_string(variable.unit or "")}, NULL, NULL}},')
+            f'{_c_string(variable.unit or "")}, NULL, NULL, {int(integer)}}},')
 
 
 def variables_header(model_description: Path) -> str:
     """``<id>_variables.h``: the GUID and the table of variables of the pythonfmu build's
     model description (only what the native runtime supports: Real parameters, inputs and
-    outputs, String parameters that are choices; anything else is a :class:`BuildError`)."""
+    outputs, String parameters that are choices, Integer parameters; anything else is a
+    :class:`BuildError`)."""
     description = fmpy.read_model_description(str(model_description))
     rows = [_variable_row(description.modelName, variable)
             for variable in description.modelVariables]
