@@ -42,6 +42,9 @@ COMPONENTS_NATIVE_DIR = FMUS_DIR.parent / "components" / "native"
 #: components/native, without the extension).
 NATIVE = {
     "CompliantSurface": ("compliant_surface_fmu", ["compliant_surface"]),
+    "ClosedChainPlant": ("closed_chain_plant_fmu", ["closed_chain_mechanism", "constrained_dynamics",
+                                                    "two_rpr_generated", "five_bar_generated",
+                                                    "checks", "dense"]),
 }
 RUNTIME = ("fmi2_block.c", "block.h")
 PLATFORM = "linux64"

@@ -2,7 +2,8 @@
 (components/native/two_rpr_generated.c, five_bar_generated.c) against the numpy code
 they emit from the same sympy expressions; the mechanisms (closed_chain_mechanism.c:
 parameters, inverse kinematics, det A, stroke) and the constrained forward dynamics
-(constrained_dynamics.c) against components/closed_chain."""
+(constrained_dynamics.c) against components/closed_chain; the native ClosedChainPlant
+FMU against its pythonfmu build (a run, the messages, the ider scenarios)."""
 from __future__ import annotations
 
 import ctypes
@@ -20,7 +21,12 @@ from components.closed_chain.forward_dynamics import ConstrainedDynamics
 from components.closed_chain.mechanism import WorkspaceError
 from components.closed_chain.mechanisms import make_mechanism, parameter_defaults
 from components.closed_chain.two_rpr import TwoRPRParameters
+from native_support import drive, instance_in_initialization, logged_errors
 from orchestrator.build.host_loader import compiler
+from orchestrator.core.errors import SimulationError
+from orchestrator.core.fmu_interface import FmuInterface
+from orchestrator.core.master import Master
+from orchestrator.scenarios import get
 
 NATIVE = Path(__file__).resolve().parents[2] / "components" / "native"
 #: The C files of the closed-chain models, compiled together for ctypes.
@@ -212,3 +218,124 @@ def test_constrained_dynamics_is_pythons_over_a_run(library, name, x0, force, ra
                                             / np.maximum(1.0, np.abs(expected)))))
     assert np.max(np.abs(eta - start)) > 0.05
     assert worst <= 1e-12, worst
+
+
+# ---------------------------------------------------------------- the FMU
+RTOL = 1e-12  # relative, of max(1, |value|): the outputs' scale is 1 m, 1 rad
+
+
+def inputs_of(path) -> list:
+    return [p.name for p in FmuInterface.read(path).ports.values() if p.causality == "input"]
+
+
+def forcing(names, actuators, steps=400, h=1e-3, scale=1.0) -> np.ndarray:
+    """Actuator forces and their rates (first-order hold), a cosine each, row by row."""
+    u = np.zeros((steps, len(names)))
+    t = np.arange(steps) * h
+    for k, (name, amplitude) in enumerate(actuators.items()):
+        w = 5.0 + 2.0 * k
+        u[:, names.index(name)] = scale * amplitude * np.cos(w * t)
+        u[:, names.index(f"{name}_dot")] = -scale * amplitude * w * np.sin(w * t)
+    return u
+
+
+CASES = {  # parameters, actuator amplitudes
+    "2rpr": ({"twoRPR.zeta_max": 1.3, "substeps": 3},
+             {"T1": 5.0, "F1": 60.0, "F2": 20.0}),
+    "fivebar": ({"mechanism": "fivebar", "x0[1]": 1.409, "x0[2]": 0.522},
+                {"T1": -150.0, "T2": -40.0}),
+}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_native_plant_is_the_python_build_over_a_run(native_builds, case):
+    """Every output after each of 400 steps of 1 ms under forces with a first-order hold:
+    within 1e-12 of max(1, |value|) (measured: 3e-15). The run exercises the model: the
+    joints move, the 2-RPR's leg 1 leaves its shortened stroke (out_of_stroke 0, then 1)
+    and the five-bar starts at its drive singularity's side and crosses its angle zero."""
+    python, native = native_builds["ClosedChainPlant"]
+    parameters, actuators = CASES[case]
+    names = inputs_of(python)
+    u = forcing(names, actuators)
+    expected, got = drive(python, parameters, u), drive(native, parameters, u)
+    assert expected.shape == got.shape
+    assert np.max(np.abs(got - expected) / np.maximum(1.0, np.abs(expected))) <= RTOL
+    outputs = [p.name for p in FmuInterface.read(python).ports.values()
+               if p.causality == "output"]
+    column = {name: expected[:, i] for i, name in enumerate(outputs)}
+    assert np.ptp(column["theta1"]) > 0.01
+    if case == "2rpr":
+        assert column["out_of_stroke"][0] == 0.0 and column["out_of_stroke"].max() == 1.0
+    else:
+        angle = column["singularity_angle"]
+        assert angle.min() < 0.0 < angle.max()
+
+
+def step_errors(path, parameters: dict, inputs: np.ndarray, h=1e-3) -> list:
+    """What the FMU logs with status Error in a run of ``inputs`` that fails."""
+    names = inputs_of(path)
+    with instance_in_initialization(path, parameters) as instance:
+        instance.exit_initialization_mode()
+        u = instance.transfer(names)
+        with pytest.raises(SimulationError):
+            for k, row in enumerate(inputs):
+                u.values[:] = row
+                instance.set_reals(u)
+                instance.do_step(k * h, h)
+        return [text for status, _, text in instance.messages if status >= 3]
+
+
+@pytest.mark.parametrize("values", [
+    {"twoRPR.a": 0.0}, {"twoRPR.I2": 0.0}, {"twoRPR.zeta_max": 0.0},
+    {"twoRPR.zeta_min": 0.5, "twoRPR.zeta_max": 0.2}, {"twoRPR.m1": float("nan")},
+    {"twoRPR.b": float("inf")}, {"twoRPR.g1": -1.0}, {"substeps": 0}, {"max_speed": -1.0},
+    {"mechanism": "3rpr"}, {"stroke_error": "yes"}, {"x0[1]": 5.0}, {"x0[3]": 7.0},
+    {"twoRPR.zeta_min": 1.0},
+    {"mechanism": "fivebar", "fiveBar.g3": 0.9}, {"mechanism": "fivebar", "fiveBar.r1": 0.0},
+    {"mechanism": "fivebar", "x0[1]": 2.4, "x0[2]": 0.0},
+    {"mechanism": "fivebar", "x0[1]": 0.1, "x0[2]": 0.0},
+])
+def test_bad_parameters_log_the_python_builds_messages(native_builds, values):
+    """Ranges, choices and integers (the runtime), each dataclass check of the mechanisms
+    (prefixed parameters twoRPR.* / fiveBar.*) and the inverse kinematics of x0 (outside
+    the stroke, out of reach, at the boundary) with the context the Python build adds."""
+    python, native = native_builds["ClosedChainPlant"]
+    expected = logged_errors(python, values)
+    assert expected and logged_errors(native, values) == expected
+
+
+@pytest.mark.parametrize("parameters, scale, nan", [
+    ({"max_speed": 0.05}, 1.0, None),
+    ({"twoRPR.zeta_max": 1.3, "stroke_error": "on"}, 1.0, None),
+    ({"mechanism": "fivebar", "max_speed": 0.5}, 1.0, None),
+    ({}, 1.0, "F2"), ({}, 1.0, "T2"), ({}, 1.0, "F1_dot"),
+])
+def test_failed_steps_log_the_python_builds_messages(native_builds, parameters, scale, nan):
+    """The divergence guard (max_speed), the stroke error and a non-finite input (one the
+    step reads, a rate, and the 2-RPR's unused T2, which the outputs check) fail the step
+    with the Python build's words."""
+    python, native = native_builds["ClosedChainPlant"]
+    case = "fivebar" if parameters.get("mechanism") == "fivebar" else "2rpr"
+    names = inputs_of(python)
+    u = forcing(names, CASES[case][1], scale=scale)
+    if nan is not None:
+        u[5:, names.index(nan)] = np.nan
+    expected = step_errors(python, parameters, u)
+    assert expected and step_errors(native, parameters, u) == expected
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scenario", ["ider-2rpr", "ider-fivebar"])
+def test_ider_with_the_native_plant_is_the_python_run(native_builds, scenario):
+    """The whole scenario (10^4 steps of 0.1 ms, robust inverse dynamics, first-order
+    hold) with only the plant swapped: every recorded column within 1e-12 of max(1, |x|)."""
+    runs = {}
+    for label, path in zip(("python", "native"), native_builds["ClosedChainPlant"]):
+        system = get(scenario).system()
+        system.replace("plant", str(path))
+        runs[label] = Master(system.resolve()).run()
+    python, native = runs["python"], runs["native"]
+    assert python.names == native.names
+    assert python.time[-1] == pytest.approx(1.0)
+    scale = np.maximum(1.0, np.abs(python.data))
+    assert np.max(np.abs(native.data - python.data) / scale) <= RTOL

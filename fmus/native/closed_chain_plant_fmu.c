@@ -1,0 +1,192 @@
+/*
+ * Native FMU ClosedChainPlant: the ports of fmus/closed_chain_plant_fmu.py (and
+ * fmus/closed_chain_ports.py) mapped onto the closed-chain mechanisms
+ * (components/native/closed_chain_mechanism.c) and their constrained forward dynamics
+ * (constrained_dynamics.c): actuator forces in (held over a step, first-order hold with
+ * their rates), joints, task pose and loop closure out; the divergence guard max_speed
+ * and the stroke flag / error of the Python FMU.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "block.h"
+#include "constrained_dynamics.h"
+#include "dense.h"
+#include "ClosedChainPlant_variables.h"
+
+typedef struct {
+    ClosedChainMechanism mechanism;
+    double eta[MECHANISM_MAX_JOINTS], eta_d[MECHANISM_MAX_JOINTS];
+} Plant;
+
+/* closed_chain_ports: the data of each mechanism are parameters <prefix>.<name>. */
+static const char *prefix(const MechanismKind *kind) {
+    return kind == &TWO_RPR ? "twoRPR" : "fiveBar";
+}
+
+/* The ports of closed_chain_ports (JOINT_UNITS, ACTUATOR_UNITS), in their order. */
+static const char *const JOINTS[] = {"theta1", "theta2", "theta3", "theta4", "zeta1", "zeta2"};
+static const char *const ACTUATORS[] = {"T1", "T2", "F1", "F2"};
+static const char *const ACTUATOR_NAMES[2][3] = {{"T1", "F1", "F2"}, {"T1", "T2", NULL}};
+
+static const char *const *actuator_names(const MechanismKind *kind) {
+    return ACTUATOR_NAMES[kind == &TWO_RPR ? 0 : 1];
+}
+
+/* fmus/block.py, finite_input: the value of input ``name``, or -1 reported. */
+static int finite_input(Block *block, const char *name, double *value) {
+    *value = block_value(block, name);
+    if (isfinite(*value)) return 0;
+    return block_invalid(block, "input %s = %s is not finite", name,
+                         isnan(*value) ? "nan" : *value > 0 ? "inf" : "-inf");
+}
+
+/* An error the model raised in its own terms: "<message> (<context>)". */
+static int model_error(Block *block, const char *message) {
+    char context[1024];
+    block_context(block, context, sizeof context);
+    return block_invalid(block, "%s (%s)", message, context);
+}
+
+static int build(Block *block) {
+    Plant *plant = block->state;
+    const MechanismKind *kind = mechanism_kind(block_text(block, "mechanism"));
+    double values[MECHANISM_MAX_PARAMETERS], x0[3];
+    char name[64], error[1024], message[1200];
+    for (int i = 0; i < kind->parameter_count; i++) {
+        snprintf(name, sizeof name, "%s.%s", prefix(kind), kind->parameter_names[i]);
+        values[i] = block_value(block, name);
+    }
+    if (mechanism_make(&plant->mechanism, kind, values, block_repr, error, sizeof error) != 0) {
+        snprintf(message, sizeof message, "ValueError: parameters %s.*: %s", prefix(kind),
+                 error);
+        return model_error(block, message);
+    }
+    for (int i = 0; i < kind->actuators; i++) {
+        snprintf(name, sizeof name, "x0[%d]", i + 1);
+        x0[i] = block_value(block, name);
+    }
+    if (mechanism_inverse_kinematics(&plant->mechanism, x0, plant->eta, block_repr, error,
+                                     sizeof error) != 0)
+        return model_error(block, error);
+    memset(plant->eta_d, 0, sizeof plant->eta_d);
+    return 0;
+}
+
+/* "{'T1': 1.0, 'F1': 2.0, 'F2': 3.0}": the actuator forces as the Python build prints them. */
+static void forces_text(const MechanismKind *kind, const double *force, char *out,
+                        size_t size) {
+    size_t used = (size_t)snprintf(out, size, "{");
+    for (int k = 0; k < kind->actuators && used < size; k++) {
+        char value[40];
+        block_repr(force[k], value, sizeof value);
+        used += (size_t)snprintf(out + used, size - used, "%s'%s': %s", k ? ", " : "",
+                                 actuator_names(kind)[k], value);
+    }
+    if (used < size) snprintf(out + used, size - used, "}");
+}
+
+static int advance(Block *block, double t, double h) {
+    Plant *plant = block->state;
+    const ClosedChainMechanism *m = &plant->mechanism;
+    const MechanismKind *kind = m->kind;
+    double force[3], rate[3], eta[MECHANISM_MAX_JOINTS], eta_d[MECHANISM_MAX_JOINTS];
+    char name[16], forces[256];
+    for (int k = 0; k < kind->actuators; k++)
+        if (finite_input(block, actuator_names(kind)[k], &force[k]) != 0) return -1;
+    for (int k = 0; k < kind->actuators; k++) {
+        snprintf(name, sizeof name, "%s_dot", actuator_names(kind)[k]);
+        if (finite_input(block, name, &rate[k]) != 0) return -1;
+    }
+    memcpy(eta, plant->eta, sizeof eta);
+    memcpy(eta_d, plant->eta_d, sizeof eta_d);
+    if (constrained_step(m, eta, eta_d, h, force, rate,
+                         (int)block_value(block, "substeps")) != 0)
+        return model_error(block, "LinAlgError: Singular matrix");
+    int finite = 1;
+    double fastest = 0.0, max_speed = block_value(block, "max_speed");
+    for (int i = 0; i < kind->joints; i++) {
+        finite = finite && isfinite(eta[i]) && isfinite(eta_d[i]);
+        if (fabs(eta_d[i]) > fastest) fastest = fabs(eta_d[i]);
+    }
+    forces_text(kind, force, forces, sizeof forces);
+    if (!finite || fastest > max_speed) {
+        char rates[256];
+        size_t used = (size_t)snprintf(rates, sizeof rates, "[");
+        for (int i = 0; i < kind->joints && used < sizeof rates; i++) {
+            char value[40];
+            block_repr(rint(eta_d[i] * 1000.0) / 1000.0, value, sizeof value);  /* np.round */
+            used += (size_t)snprintf(rates + used, sizeof rates - used, "%s%s", i ? ", " : "",
+                                     value);
+        }
+        if (used < sizeof rates) snprintf(rates + used, sizeof rates - used, "]");
+        return block_invalid(block, "the motion diverged in the step from t = %.6g s (joint "
+                             "rates %s exceed max_speed = %g); actuator forces %s", t, rates,
+                             max_speed, forces);
+    }
+    if (mechanism_stroke_violations(m, eta, NULL) > 0 &&
+            strcmp(block_text(block, "stroke_error"), "on") == 0) {
+        char legs[256];
+        double lo, hi;
+        size_t used = 0;
+        legs[0] = '\0';
+        for (int k = 0; k < kind->stroke_count; k++) {
+            double q = eta[kind->stroke_joints[k]];
+            mechanism_stroke(m, &lo, &hi);
+            if (lo < q && q <= hi) continue;
+            used += (size_t)snprintf(legs + used, sizeof legs - used, "%s%s = %.6g m",
+                                     used ? ", " : "", kind->joint_names[kind->stroke_joints[k]],
+                                     q);
+        }
+        mechanism_stroke(m, &lo, &hi);
+        return block_invalid(block, "leg %s left its stroke %g < zeta <= %g m in the step from "
+                             "t = %.6g s (stroke_error = on); actuator forces %s", legs, lo, hi,
+                             t, forces);
+    }
+    memcpy(plant->eta, eta, sizeof eta);
+    memcpy(plant->eta_d, eta_d, sizeof eta_d);
+    return 0;
+}
+
+static int compute_outputs(Block *block) {
+    const Plant *plant = block->state;
+    const ClosedChainMechanism *m = &plant->mechanism;
+    const MechanismKind *kind = m->kind;
+    double value, x[3] = {0.0}, v[3] = {0.0}, j[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS];
+    double phi[MECHANISM_MAX_JOINTS], residual = 0.0;
+    char name[32];
+    static const char *const TASK[3][2] = {{"x_P", "v_xP"}, {"y_P", "v_yP"},
+                                           {"phi_P", "omega_P"}};
+    for (int k = 0; k < 4; k++)
+        if (finite_input(block, ACTUATORS[k], &value) != 0) return -1;
+    for (int i = 0; i < 6; i++) {
+        snprintf(name, sizeof name, "%s_dot", JOINTS[i]);
+        block_set(block, JOINTS[i], 0.0);
+        block_set(block, name, 0.0);
+    }
+    for (int i = 0; i < kind->joints; i++) {
+        snprintf(name, sizeof name, "%s_dot", kind->joint_names[i]);
+        block_set(block, kind->joint_names[i], plant->eta[i]);
+        block_set(block, name, plant->eta_d[i]);
+    }
+    mechanism_task(m, plant->eta, x);
+    mechanism_jacobian(m, plant->eta, j);
+    dense_multiply(kind->actuators, kind->joints, j, plant->eta_d, v);  /* Gamma_P eta_d */
+    for (int i = 0; i < 3; i++) {
+        block_set(block, TASK[i][0], x[i]);
+        block_set(block, TASK[i][1], v[i]);
+    }
+    mechanism_closure(m, plant->eta, phi);
+    for (int i = 0; i < kind->joints - kind->actuators; i++) {  /* np.max: NaN if any is */
+        if (isnan(phi[i]) || isnan(residual)) residual = NAN;
+        else if (fabs(phi[i]) > residual) residual = fabs(phi[i]);
+    }
+    block_set(block, "closure_residual", residual);
+    block_set(block, "det_A", mechanism_det_a(m, plant->eta));
+    block_set(block, "singularity_angle", mechanism_singularity_angle(m, plant->eta));
+    block_set(block, "out_of_stroke", mechanism_stroke_violations(m, plant->eta, NULL) ? 1.0 : 0.0);
+    return 0;
+}
+
+const Model MODEL = {build, compute_outputs, advance, NULL, sizeof(Plant), 0, 0};
