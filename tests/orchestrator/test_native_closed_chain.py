@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import ctypes
 import inspect
+import math
 import subprocess
 from pathlib import Path
 from types import SimpleNamespace
@@ -324,18 +325,42 @@ def test_failed_steps_log_the_python_builds_messages(native_builds, parameters, 
     assert expected and step_errors(native, parameters, u) == expected
 
 
+def scenario_run(scenario: str, plant, **changed):
+    system = get(scenario).system()
+    system.replace("plant", str(plant))
+    system.components["plant"].parameters.update(changed)
+    return Master(system.resolve()).run()
+
+
+def difference(run, reference) -> float:
+    """max |run - reference| / max(1, |reference|) over every recorded column and step."""
+    assert run.names == reference.names and run.time[-1] == pytest.approx(1.0)
+    return float(np.max(np.abs(run.data - reference.data) / np.maximum(1.0, np.abs(reference.data))))
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("scenario", ["ider-2rpr", "ider-fivebar"])
-def test_ider_with_the_native_plant_is_the_python_run(native_builds, scenario):
+def test_ider_fivebar_with_the_native_plant_is_the_python_run(native_builds):
     """The whole scenario (10^4 steps of 0.1 ms, robust inverse dynamics, first-order
-    hold) with only the plant swapped: every recorded column within 1e-12 of max(1, |x|)."""
-    runs = {}
-    for label, path in zip(("python", "native"), native_builds["ClosedChainPlant"]):
-        system = get(scenario).system()
-        system.replace("plant", str(path))
-        runs[label] = Master(system.resolve()).run()
-    python, native = runs["python"], runs["native"]
-    assert python.names == native.names
-    assert python.time[-1] == pytest.approx(1.0)
-    scale = np.maximum(1.0, np.abs(python.data))
-    assert np.max(np.abs(native.data - python.data) / scale) <= RTOL
+    hold) with only the plant swapped: every recorded column within 1e-12 of max(1, |x|)
+    (measured: below 1e-12)."""
+    python, native = native_builds["ClosedChainPlant"]
+    assert difference(scenario_run("ider-fivebar", native),
+                      scenario_run("ider-fivebar", python)) <= RTOL
+
+
+@pytest.mark.slow
+def test_ider_2rpr_with_the_native_plant_is_the_python_run(native_builds):
+    """ider-2rpr with only the plant swapped, every recorded column: the open-loop 2-RPR
+    under gravity amplifies rounding along the run (about 1000 times from 0.1 s to 1 s,
+    most through the drive singularity at 0.55 s), so that the Python build differs from
+    itself by 4.3e-12 (in theta3_dot, at most 3.4e-4 rad/s) when one parameter changes by
+    one ulp (m5 = nextafter(1, 2)). The C, whose products and solves round differently
+    from numpy's BLAS and LAPACK by an ulp, stays within that (measured: 2.4e-12, in
+    theta3_dot; below 1e-12 in every other column, and everywhere up to 0.5 s), and
+    within the issue's hard limit 1e-9."""
+    python, native = native_builds["ClosedChainPlant"]
+    reference = scenario_run("ider-2rpr", python)
+    sensitivity = difference(scenario_run("ider-2rpr", python,
+                                          **{"twoRPR.m5": math.nextafter(1.0, 2.0)}), reference)
+    assert 1e-12 < sensitivity < 1e-10
+    assert difference(scenario_run("ider-2rpr", native), reference) <= min(sensitivity, 1e-9)
