@@ -1,8 +1,9 @@
 """Symbolic derivation of the 3-DOF anthropomorphic arm (development time only).
 
-Run ``python -m components.arm.derive_arm`` to rewrite ``arm_generated.py``;
-``tests/components/test_arm.py`` regenerates the text with :func:`generate` and checks
-that the committed file is current. The runtime (:mod:`components.arm.model`) imports only
+Run ``python -m components.arm.derive_arm`` to rewrite ``arm_generated.py`` and its C
+twin ``components/native/arm_generated.c`` / ``.h`` (the same lumped expressions,
+:mod:`components.derive_c`); ``tests/components/test_arm.py`` regenerates the texts with
+:func:`generate_all` and checks that the committed files are current. The runtime (:mod:`components.arm.model`) imports only
 the generated plain-``math`` code; nothing on the per-step path imports sympy.
 
 Kinematics (standard Denavit-Hartenberg, zero shoulder offsets)::
@@ -55,6 +56,8 @@ from pathlib import Path
 
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
+
+from components.derive_c import Function, generate_c
 
 OUTPUT = Path(__file__).with_name("arm_generated.py")
 
@@ -357,10 +360,56 @@ def _function_source(name, arguments, matrix, doc, kind):
 
 def generate() -> str:
     """Source text of ``arm_generated.py``."""
+    return _python_source(derive())
+
+
+def _c_functions(name, arguments, matrix, doc):
+    """The C twins of ``_k_<name>`` (``arm_k_<name>``, none without constants) and of
+    ``<name>`` (``arm_<name>``, taking ``k``), and the number of its constants."""
+    q, qd, qrd, qrdd, t, _ = _symbols()
+    states = {"q": q, "qd": qd, "qrd": qrd, "qrdd": qrdd}
+    entries, constants = _lump(matrix, {sp.Symbol(n, real=True) for n in PARAMETERS})
+    q23 = sp.Symbol("q23", real=True)
+    preamble = [(q23, q[1] + q[2])] + [
+        (t[trig], (sp.sin if trig[0] == "s" else sp.cos)(q23 if trig.endswith("23")
+                                                          else q[int(trig[1]) - 1]))
+        for trig in TRIG]
+    k = [sp.Symbol(f"k{j}", real=True) for j in range(len(constants))]
+    text = doc.replace("``", "")
+    functions = [Function(f"k_{name}", [], sp.Matrix(constants), f"Lumped parameters of {name}.")
+                 ] if constants else []
+    functions.append(Function(name, [(a, list(states[a])) for a in arguments],
+                              sp.Matrix(entries), f"{text} k: arm_k_{name}.", preamble,
+                              ("k", k)))
+    return functions, len(constants)
+
+
+def generate_all() -> dict:
+    """``{path: text}`` of ``arm_generated.py`` and of its C twin
+    ``components/native/arm_generated.c`` / ``.h``: ``arm_<name>(..., k, out)`` with the
+    lumped constants ``k`` from ``arm_k_<name>(p, k)`` (``ARM_<NAME>_CONSTANT_COUNT`` of
+    them; a function without constants takes none)."""
+    derived = derive()
+    functions, defines = [], []
+    for name, (arguments, matrix, doc, _) in derived.items():
+        pair, count = _c_functions(name, arguments, matrix, doc)
+        functions.extend(pair)
+        defines.append((f"ARM_{name.upper()}_CONSTANT_COUNT", count))
+    return {OUTPUT: _python_source(derived),
+            **generate_c("arm_generated", "arm", "python -m components.arm.derive_arm",
+                         "3-DOF anthropomorphic arm (Siciliano and Villani) from the sympy "
+                         "derivation.", functions,
+                         [sp.Symbol(n, real=True) for n in PARAMETERS], 3, defines,
+                         "the joint arrays (q, qd, qrd, qrdd) and k, its lumped\n * constants "
+                         "(arm_k_<name> of p, the parameters in the order of\n * "
+                         "arm_parameter_names),")}
+
+
+def _python_source(derived) -> str:
     parts = [HEADER, "", f"PARAMETERS = {PARAMETERS!r}", f"R_3E = {R_3E!r}", ""]
     functions = []
     constant_sources = []
-    for name, (arguments, matrix, doc, kind) in derive().items():
+    for name, (arguments, matrix, doc, kind) in derived.items():
         function, constants = _function_source(name, arguments, matrix, doc, kind)
         functions.append(function)
         constant_sources.append((name, constants))
@@ -379,8 +428,9 @@ def generate() -> str:
 
 
 def main():
-    OUTPUT.write_text(generate())
-    print(f"wrote {OUTPUT}")
+    for path, text in generate_all().items():
+        path.write_text(text)
+        print(f"wrote {path}")
 
 
 if __name__ == "__main__":
