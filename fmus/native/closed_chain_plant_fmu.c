@@ -20,6 +20,15 @@ typedef struct {
     double eta[MECHANISM_MAX_JOINTS], eta_d[MECHANISM_MAX_JOINTS];
 } Plant;
 
+/* The plant of the block's state. A saved state holds its bytes, which may be
+ * deserialized in another process: the mechanism's kind (a pointer) is taken anew from
+ * the parameter mechanism, which the state holds too. */
+static Plant *plant_of(Block *block) {
+    Plant *plant = block->state;
+    plant->mechanism.kind = mechanism_kind(block_text(block, "mechanism"));
+    return plant;
+}
+
 /* closed_chain_ports: the data of each mechanism are parameters <prefix>.<name>. */
 static const char *prefix(const MechanismKind *kind) {
     return kind == &TWO_RPR ? "twoRPR" : "fiveBar";
@@ -88,7 +97,7 @@ static void forces_text(const MechanismKind *kind, const double *force, char *ou
 }
 
 static int advance(Block *block, double t, double h) {
-    Plant *plant = block->state;
+    Plant *plant = plant_of(block);
     const ClosedChainMechanism *m = &plant->mechanism;
     const MechanismKind *kind = m->kind;
     double force[3], rate[3], eta[MECHANISM_MAX_JOINTS], eta_d[MECHANISM_MAX_JOINTS];
@@ -150,7 +159,7 @@ static int advance(Block *block, double t, double h) {
 }
 
 static int compute_outputs(Block *block) {
-    const Plant *plant = block->state;
+    const Plant *plant = plant_of(block);
     const ClosedChainMechanism *m = &plant->mechanism;
     const MechanismKind *kind = m->kind;
     double value, x[3] = {0.0}, v[3] = {0.0}, j[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS];

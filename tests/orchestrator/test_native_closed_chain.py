@@ -13,6 +13,7 @@ import subprocess
 from pathlib import Path
 from types import SimpleNamespace
 
+import fmpy
 import numpy as np
 import pytest
 
@@ -22,7 +23,7 @@ from components.closed_chain.forward_dynamics import ConstrainedDynamics
 from components.closed_chain.mechanism import WorkspaceError
 from components.closed_chain.mechanisms import make_mechanism, parameter_defaults
 from components.closed_chain.two_rpr import TwoRPRParameters
-from native_support import drive, instance_in_initialization, logged_errors
+from native_support import drive, instance_in_initialization, logged_errors, own_callbacks
 from orchestrator.build.host_loader import compiler
 from orchestrator.core.errors import SimulationError
 from orchestrator.core.fmu_interface import FmuInterface
@@ -364,3 +365,58 @@ def test_ider_2rpr_with_the_native_plant_is_the_python_run(native_builds):
                                           **{"twoRPR.m5": math.nextafter(1.0, 2.0)}), reference)
     assert 1e-12 < sensitivity < 1e-10
     assert difference(scenario_run("ider-2rpr", native), reference) <= min(sensitivity, 1e-9)
+
+
+def test_a_saved_state_restores_the_plant_also_serialized_into_a_new_instance(native_builds,
+                                                                             tmp_path):
+    """A five-bar plant: save, run on, restore, rerun gives the same outputs bit for bit,
+    and so does the state serialized into a second instance left at the default 2-RPR
+    (the state carries the mechanism, the joints and their rates)."""
+    from fmpy.fmi2 import FMU2Slave
+
+    native = native_builds["ClosedChainPlant"][1]
+    description = fmpy.read_model_description(str(native))
+    directory = fmpy.extract(str(native), str(tmp_path / "unzipped"))
+    references = {v.name: v.valueReference for v in description.modelVariables}
+    outputs = [references[n] for n in ("theta1", "theta4_dot", "x_P", "det_A")]
+    errors = []
+    callbacks = own_callbacks(errors)
+
+    def started():
+        fmu = FMU2Slave(guid=description.guid, unzipDirectory=directory, instanceName="s",
+                        modelIdentifier=description.coSimulation.modelIdentifier)
+        fmu.instantiate(callbacks=callbacks)
+        return fmu
+
+    def run_on(fmu, start, steps):
+        rows = []
+        for k in range(start, start + steps):
+            fmu.setReal([references["T1"], references["T2"]],
+                        [-150.0 * np.cos(0.01 * k), -40.0])
+            fmu.doStep(k * 1e-3, 1e-3)
+            rows.append(fmu.getReal(outputs))
+        return rows
+
+    fmu = started()
+    fmu.setString([references["mechanism"]], ["fivebar"])
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    run_on(fmu, 0, 5)
+    state = fmu.getFMUstate()
+    first = run_on(fmu, 5, 20)
+    fmu.setFMUstate(state)
+    assert run_on(fmu, 5, 20) == first
+    serialized = fmu.serializeFMUstate(state)
+    fmu.freeFMUstate(state)
+    fmu.terminate()
+    fmu.freeInstance()
+    other = started()
+    restored = other.deSerializeFMUstate(serialized)
+    other.setFMUstate(restored)
+    assert run_on(other, 5, 20) == first
+    assert other.getString([references["mechanism"]]) == [b"fivebar"]
+    other.freeFMUstate(restored)
+    other.terminate()
+    other.freeInstance()
+    assert errors == [] and first[-1] != first[0]
