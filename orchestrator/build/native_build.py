@@ -47,6 +47,9 @@ NATIVE = {
     "TipPDController": ("tip_pd_fmu", ["tip_pd"]),
     "HubPDController": ("hub_pd_fmu", ["hub_pd"]),
     "PassivityTwoPort": ("passivity_two_port_fmu", ["passivity"]),
+    "ClosedChainPlant": ("closed_chain_plant_fmu", ["closed_chain_mechanism", "constrained_dynamics",
+                                                    "two_rpr_generated", "five_bar_generated",
+                                                    "checks", "dense"]),
 }
 #: The runtime of fmus/native every native FMU compiles, and its FMI layer per version.
 RUNTIME = ("block.h", "block.c", "instance.h", "instance.c")
