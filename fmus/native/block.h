@@ -23,6 +23,8 @@
 #include <stddef.h>
 
 enum Causality { PARAMETER, INPUT, OUTPUT };
+/* The FMI type of a variable; an Integer's value is held as a double too (exactly). */
+enum Type { REAL, INTEGER };
 
 typedef struct {
     const char *name;
@@ -30,6 +32,7 @@ typedef struct {
     enum Causality causality;
     double start, minimum, maximum;  /* the range: -inf / inf where the XML has none */
     const char *unit;
+    enum Type type;
 } Variable;
 
 typedef struct Block Block;
@@ -67,6 +70,9 @@ struct Block {
 int block_index(const Block *block, const char *name);
 double block_value(const Block *block, const char *name);
 void block_set(Block *block, const char *name, double value);
+/* The values of ``name[1]`` .. ``name[size]`` (fmus/block.py, vector and set_vector). */
+void block_vector(const Block *block, const char *name, int size, double *out);
+void block_set_vector(Block *block, const char *name, int size, const double *values);
 
 /* Report an invalid value: the instance fails with this message (printf format), which
  * the FMI layer logs with status Error. Returns -1 for ``return block_invalid(...)``. */
@@ -74,6 +80,11 @@ int block_invalid(Block *block, const char *format, ...);
 
 /* ``value`` as Python's repr() writes a float (the messages of the Python build). */
 void block_repr(double value, char *out, size_t size);
+
+/* ``values`` as numpy's str() writes a float array (the messages of CosimBlock.finite_input
+ * for a vector): the default print options (precision 8, floatmode "maxprec"), on one line
+ * (numpy wraps at 75 characters, which a few numbers never reach). */
+void block_array_str(int n, const double *values, char *out, size_t size);
 
 /* The context the Python build adds to an error a model raises in its own terms
  * (fmus/block.py, _context): the inputs and the parameters set away from their start

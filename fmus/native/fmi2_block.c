@@ -44,6 +44,21 @@ void block_set(Block *block, const char *name, double value) {
     block->values[block_index(block, name)] = value;
 }
 
+/* The position of the element ``name[index]``. */
+static int element_index(const Block *block, const char *name, int index) {
+    char element[64];
+    snprintf(element, sizeof element, "%s[%d]", name, index);
+    return block_index(block, element);
+}
+
+void block_vector(const Block *block, const char *name, int size, double *out) {
+    for (int i = 0; i < size; i++) out[i] = block->values[element_index(block, name, i + 1)];
+}
+
+void block_set_vector(Block *block, const char *name, int size, const double *values) {
+    for (int i = 0; i < size; i++) block->values[element_index(block, name, i + 1)] = values[i];
+}
+
 int block_invalid(Block *block, const char *format, ...) {
     va_list arguments;
     va_start(arguments, format);
@@ -63,6 +78,81 @@ void block_repr(double value, char *out, size_t size) {
         snprintf(out, size, "%.*g", digits, value);
         if (strtod(out, NULL) == value) return;
     }
+}
+
+/* Dragon4's unique digits of x (numpy's format_float_positional or _scientific) cut off
+ * at 8 digits after the point: how many there are, its zeros trimmed. */
+static int digits_of(double x, int scientific, char *out, size_t size) {
+    for (int k = 0; k < 8; k++) {
+        snprintf(out, size, scientific ? "%.*e" : "%.*f", k, x);
+        if (strtod(out, NULL) == x) return k;
+    }
+    snprintf(out, size, scientific ? "%.8e" : "%.8f", x);
+    char *end = scientific ? strchr(out, 'e') : out + strlen(out);
+    int k = 8;
+    for (; k > 0 && end[-1] == '0'; k--, end--) memmove(end - 1, end, strlen(end) + 1);
+    return k;
+}
+
+void block_array_str(int n, const double *values, char *out, size_t size) {
+    double low = INFINITY, high = 0.0;
+    int negative_inf = 0;
+    for (int i = 0; i < n; i++) {
+        double magnitude = fabs(values[i]);
+        if (isfinite(values[i]) && magnitude != 0.0) {
+            low = fmin(low, magnitude);
+            high = fmax(high, magnitude);
+        }
+        negative_inf |= isinf(values[i]) && values[i] < 0.0;
+    }
+    /* numpy's FloatingFormat: exponential if a non-zero magnitude is >= 1e8 or < 1e-4, or
+     * the largest over the smallest > 1000; the pads line the values up on the point */
+    int scientific = high > 0.0 && (high >= 1e8 || low < 1e-4 || high / low > 1000.0);
+    char text[n][48];
+    int point[n], fraction[n];
+    int pad_left = 0, pad_right = 0, exponent = 0;
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(values[i])) continue;
+        fraction[i] = digits_of(values[i], scientific, text[i], sizeof text[i]);
+        point[i] = (int)strcspn(text[i], ".e");
+        pad_left = point[i] > pad_left ? point[i] : pad_left;
+        pad_right = fraction[i] > pad_right ? fraction[i] : pad_right;
+        if (scientific) {
+            int length = (int)strlen(strchr(text[i], 'e') + 2);  /* "e-05": 2 */
+            exponent = length > exponent ? length : exponent;
+        }
+    }
+    int precision = pad_right;  /* scientific: the digits of every mantissa */
+    if (scientific) pad_right = exponent + 2 + precision;
+    for (int i = 0; i < n; i++)  /* room for "nan", "inf" or "-inf" */
+        if (!isfinite(values[i])) {
+            int room = 3 + negative_inf - (pad_right + 1);
+            pad_left = room > pad_left ? room : pad_left;
+        }
+    size_t used = (size_t)snprintf(out, size, "[");
+    for (int i = 0; i < n && used < size; i++) {
+        double x = values[i];
+        if (i > 0) used += (size_t)snprintf(out + used, size - used, " ");
+        if (used >= size) break;
+        if (!isfinite(x)) {
+            used += (size_t)snprintf(out + used, size - used, "%*s", pad_left + pad_right + 1,
+                                     isnan(x) ? "nan" : x > 0.0 ? "inf" : "-inf");
+        } else if (scientific) {  /* the digits of x to the precision (Dragon4's min_digits) */
+            char mantissa[48];
+            snprintf(mantissa, sizeof mantissa, "%.*e", precision, x);
+            const char *e = strchr(mantissa, 'e');
+            int whole = (int)strcspn(mantissa, ".e");
+            used += (size_t)snprintf(out + used, size - used, "%*.*s.%.*se%c%0*d", pad_left,
+                                     whole, mantissa, precision,
+                                     precision ? mantissa + whole + 1 : "", e[1], exponent,
+                                     abs(atoi(e + 2)));
+        } else {
+            used += (size_t)snprintf(out + used, size - used, "%*.*s.%-*.*s", pad_left,
+                                     point[i], text[i], pad_right, fraction[i],
+                                     fraction[i] ? text[i] + point[i] + 1 : "");
+        }
+    }
+    if (used < size) snprintf(out + used, size - used, "]");
 }
 
 static int unusual(double value) {
@@ -150,7 +240,10 @@ static int check_parameters(Instance *instance) {
         if (v->causality != PARAMETER) continue;
         if (!isfinite(value) || value < v->minimum || value > v->maximum) {
             char text[64];
-            block_repr(value, text, sizeof text);
+            if (v->type == INTEGER)  /* Python shows an int as "4" */
+                snprintf(text, sizeof text, "%.0f", value);
+            else
+                block_repr(value, text, sizeof text);
             block_invalid(block, "parameter %s = %s is out of range: allowed [%g, %g]%s%s",
                           v->name, text, v->minimum, v->maximum, v->unit[0] ? " " : "",
                           v->unit);
@@ -306,10 +399,60 @@ fmi2Status fmi2Reset(fmi2Component c) {
 }
 
 /* ------------------------------------------------------------------ values */
-static int position(fmi2ValueReference reference) {
+static int position(fmi2ValueReference reference, enum Type type) {
     for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++)
-        if (MODEL_VARIABLES[i].reference == reference) return (int)i;
+        if (MODEL_VARIABLES[i].reference == reference && MODEL_VARIABLES[i].type == type)
+            return (int)i;
     return -1;
+}
+
+/* The position of the variable ``reference`` of ``type`` for a get, or -1: refused (a
+ * reference of no such variable; ``noun`` names the type in the message). */
+static int readable(Instance *instance, const char *call, const char *noun, enum Type type,
+                    fmi2ValueReference reference) {
+    int i = position(reference, type);
+    if (i < 0) {
+        char reason[128];
+        snprintf(reason, sizeof reason, "value reference(s) [%u] are not %s variables of "
+                 "this FMU", reference, noun);
+        refuse(instance, call, reason);
+    }
+    return i;
+}
+
+/* The position of the parameter or input ``reference`` of ``type`` that a set may change
+ * now, or -1: refused (no such variable, or a parameter after initialisation). */
+static int settable(Instance *instance, const char *call, const char *noun, enum Type type,
+                    fmi2ValueReference reference) {
+    int i = position(reference, type);
+    char reason[160];
+    if (i < 0 || MODEL_VARIABLES[i].causality == OUTPUT) {
+        snprintf(reason, sizeof reason, "value reference %u is no %s parameter or input of "
+                 "this FMU", reference, noun);
+        refuse(instance, call, reason);
+        return -1;
+    }
+    if (MODEL_VARIABLES[i].causality == PARAMETER && instance->mode == STEPPING) {
+        snprintf(reason, sizeof reason, "parameter %s is fixed: it cannot change after "
+                 "initialisation", MODEL_VARIABLES[i].name);
+        char fixed[160];
+        snprintf(fixed, sizeof fixed, "fmi2Set(%s)", MODEL_VARIABLES[i].name);
+        refuse(instance, fixed, reason);
+        return -1;
+    }
+    return i;
+}
+
+/* A set of the variable at position ``i``: the outputs are stale, a parameter rebuilds. */
+static void assign(Instance *instance, int i, double value) {
+    instance->block.values[i] = value;
+    if (MODEL_VARIABLES[i].causality == PARAMETER) instance->built = 0;
+    instance->stale = 1;
+}
+
+static fmi2Status refuse_after_terminate(Instance *instance, const char *call) {
+    return refuse(instance, call, "not allowed after terminate; a value can be set only "
+                  "before terminate");
 }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
@@ -319,13 +462,10 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
             refresh(instance) != 0)
         return hook_failed(instance, "fmi2GetReal");
     for (size_t k = 0; k < n; k++) {
-        int i = position(vr[k]);
+        int i = readable(instance, "fmi2GetReal", "Real", REAL, vr[k]);
         if (i < 0) {
-            char reason[128];
-            snprintf(reason, sizeof reason, "value reference(s) [%u] are not Real variables "
-                     "of this FMU", vr[k]);
             value[k] = 0.0;
-            return refuse(instance, "fmi2GetReal", reason);
+            return fmi2Error;
         }
         value[k] = instance->block.values[i];
     }
@@ -335,32 +475,43 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                        const fmi2Real value[]) {
     Instance *instance = c;
-    if (instance->mode == TERMINATED)
-        return refuse(instance, "fmi2SetReal", "not allowed after terminate; a value can be "
-                      "set only before terminate");
+    if (instance->mode == TERMINATED) return refuse_after_terminate(instance, "fmi2SetReal");
     for (size_t k = 0; k < n; k++) {
-        int i = position(vr[k]);
-        char reason[160];
-        if (i < 0 || MODEL_VARIABLES[i].causality == OUTPUT) {
-            snprintf(reason, sizeof reason, "value reference %u is no Real parameter or input "
-                     "of this FMU", vr[k]);
-            return refuse(instance, "fmi2SetReal", reason);
-        }
-        if (MODEL_VARIABLES[i].causality == PARAMETER && instance->mode == STEPPING) {
-            snprintf(reason, sizeof reason, "parameter %s is fixed: it cannot change after "
-                     "initialisation", MODEL_VARIABLES[i].name);
-            char call[160];
-            snprintf(call, sizeof call, "fmi2Set(%s)", MODEL_VARIABLES[i].name);
-            return refuse(instance, call, reason);
-        }
-        instance->block.values[i] = value[k];
-        if (MODEL_VARIABLES[i].causality == PARAMETER) instance->built = 0;
-        instance->stale = 1;
+        int i = settable(instance, "fmi2SetReal", "Real", REAL, vr[k]);
+        if (i < 0) return fmi2Error;
+        assign(instance, i, value[k]);
     }
     return fmi2OK;
 }
 
-/* This FMU has only Real variables: every other accessor refuses its references. */
+/* fmus/block.py: only a get of reals brings the outputs up to date first. */
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          fmi2Integer value[]) {
+    Instance *instance = c;
+    for (size_t k = 0; k < n; k++) {
+        int i = readable(instance, "fmi2GetInteger", "Integer", INTEGER, vr[k]);
+        if (i < 0) {
+            value[k] = 0;
+            return fmi2Error;
+        }
+        value[k] = (fmi2Integer)instance->block.values[i];
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          const fmi2Integer value[]) {
+    Instance *instance = c;
+    if (instance->mode == TERMINATED) return refuse_after_terminate(instance, "fmi2SetInteger");
+    for (size_t k = 0; k < n; k++) {
+        int i = settable(instance, "fmi2SetInteger", "Integer", INTEGER, vr[k]);
+        if (i < 0) return fmi2Error;
+        assign(instance, i, value[k]);
+    }
+    return fmi2OK;
+}
+
+/* Real and Integer variables only: every other accessor refuses its references. */
 #define NO_VARIABLES_OF(TYPE, CTYPE)                                                       \
     fmi2Status fmi2Get##TYPE(fmi2Component c, const fmi2ValueReference vr[], size_t n,    \
                              CTYPE value[]) {                                             \
@@ -380,7 +531,6 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                  "input of this FMU", vr[0]);                                             \
         return refuse(c, "fmi2Set" #TYPE, reason);                                        \
     }
-NO_VARIABLES_OF(Integer, fmi2Integer)
 NO_VARIABLES_OF(Boolean, fmi2Boolean)
 NO_VARIABLES_OF(String, fmi2String)
 

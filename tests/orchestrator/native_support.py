@@ -24,13 +24,19 @@ def described(path: Path) -> list:
 
 @contextlib.contextmanager
 def instance_in_initialization(path: Path, parameters: dict):
-    """An instance of ``path`` with the ``parameters`` set, in initialisation mode."""
+    """An instance of ``path`` with the ``parameters`` set, in initialisation mode (the
+    integers as given, out of their range too: the FMU is to refuse them, not the master)."""
     instance = open_instance("instance", FmuInterface.read(path))
     try:
         instance.instantiate(0.0, None)
-        p = instance.transfer(list(parameters))
-        p.values[:] = list(parameters.values())
+        ports = instance.interface.ports
+        reals = {n: v for n, v in parameters.items() if ports[n].fmi_type == "Real"}
+        p = instance.transfer(list(reals))
+        p.values[:] = list(reals.values())
         instance.set_reals(p)
+        for name in parameters.keys() - reals.keys():
+            instance.typed_transfer(ports[name].fmi_type, [name], np.array([parameters[name]]),
+                                    [0], setting=True).write()
         instance.enter_initialization_mode()
         yield instance
     finally:
