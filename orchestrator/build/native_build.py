@@ -43,6 +43,7 @@ COMPONENTS_NATIVE_DIR = FMUS_DIR.parent / "components" / "native"
 NATIVE = {
     "CompliantSurface": ("compliant_surface_fmu", ["compliant_surface"]),
     "SineTrajectory": ("sine_trajectory_fmu", ["sine_trajectory", "virtual_energy", "dense"]),
+    "LineTrajectory": ("line_trajectory_fmu", ["line_trajectory", "virtual_energy", "dense"]),
 }
 RUNTIME = ("fmi2_block.c", "block.h")
 PLATFORM = "linux64"

@@ -1,20 +1,26 @@
-"""Native C builds of the trajectory sources (issue 17): SineTrajectory gives the pythonfmu
-build's outputs (the motion, the virtual power and the energy its meter accumulates over
-the steps), logs its messages for bad parameters and a non-finite virtual feedback, and
-runs flexlink-pc as the Python build does."""
+"""Native C builds of the trajectory sources (issue 17): SineTrajectory and LineTrajectory
+(its three path profiles) give the pythonfmu build's outputs (the motion, the virtual
+power and the energy the meter accumulates over the steps), log its messages for bad
+parameters and a non-finite virtual feedback, and run the scenarios that use them
+(flexlink-pc; surface-probe, force-case2, ider-2rpr) as the Python build does."""
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import zipfile
+from typing import Optional
 
+import fmpy
 import numpy as np
 import pytest
 
 from orchestrator.build.host_loader import compiler
 from orchestrator.core.errors import SimulationError
+from orchestrator.core.fmu_interface import FmuInterface
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
 
-from native_support import drive, instance_in_initialization, logged_errors
+from native_support import drive, instance_in_initialization, logged_errors, own_callbacks
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 #: The tolerance the tests hold the builds to; measured: equal bit for bit (the same
@@ -89,14 +95,16 @@ def test_a_non_finite_sine_feedback_gets_the_pythonfmu_builds_message(native_bui
     assert python and native == python
 
 
-def scenario_runs(scenario: str, component: str, builds, stop: float):
-    """``scenario`` until ``stop`` with ``component`` from each of ``builds`` (pythonfmu,
-    native): the two results."""
+def scenario_runs(scenario: str, builds: dict, stop: Optional[float] = None):
+    """``scenario`` (until ``stop``, default its own) with its components ``builds`` (name
+    -> (pythonfmu build, native build)) from the one build, then the other: every recorded
+    column the same; the pythonfmu run."""
     runs = []
-    for path in builds:
+    for build in (0, 1):
         system = get(scenario).system()
-        system.stop = stop
-        system.replace(component, str(path))
+        system.stop = system.stop if stop is None else stop
+        for component, paths in builds.items():
+            system.replace(component, str(paths[build]))
         runs.append(Master(system.resolve()).run())
     python, native = runs
     assert python.names == native.names
@@ -105,14 +113,238 @@ def scenario_runs(scenario: str, component: str, builds, stop: float):
 
 
 def test_flexlink_pc_with_the_native_source_is_the_python_run(native_builds):
-    """The first 2 s of flexlink-pc (the whole run is the slow test below): the source's
-    virtual feedback is the two-port's left force, and its energy moves."""
-    python = scenario_runs("flexlink-pc", "source", native_builds["SineTrajectory"], 2.0)
+    """The first second of flexlink-pc (the whole run is the slow test below): the
+    source's virtual feedback is the two-port's left force, and its energy moves."""
+    python = scenario_runs("flexlink-pc", {"source": native_builds["SineTrajectory"]}, 1.0)
     assert np.ptp(python["source.virtual_energy"]) > 0.0
 
 
 @pytest.mark.slow
 def test_the_whole_flexlink_pc_run_with_the_native_source_is_the_python_run(native_builds):
-    python = scenario_runs("flexlink-pc", "source", native_builds["SineTrajectory"],
-                           get("flexlink-pc").system().stop)
+    python = scenario_runs("flexlink-pc", {"source": native_builds["SineTrajectory"]})
     assert python.time[-1] == pytest.approx(20.0)
+
+
+# ---------------------------------------------------------------------- LineTrajectory
+CUBIC, TRAPEZOIDAL, POLYNOMIAL = 1, 2, 3
+LINE = {"x_start[1]": 0.1, "x_start[2]": -0.2, "x_start[3]": 0.3, "direction[1]": 1.0,
+        "direction[2]": 2.0, "direction[3]": -2.0, "duration": 0.8, "start_time": 0.25}
+IDER_37 = [0.0, 0.0, 30.496, -154.909, 311.148, -265.753, 81.318]  # Ider, eq. 37 (T = 1 s)
+LINE_PROFILES = {
+    "cubic": {"profile": CUBIC, "length": 0.4},
+    "trapezoidal": {"profile": TRAPEZOIDAL, "length": 0.5, "max_velocity": 0.8},
+    "triangular": {"profile": TRAPEZOIDAL, "length": 0.5, "max_velocity": 2.0},
+    # v_max = L/T: no acceleration phase (t_a = 0, a = inf), cruising all along
+    "no-ramp": {"profile": TRAPEZOIDAL, "length": 0.4, "max_velocity": 0.5},
+    "polynomial": {"profile": POLYNOMIAL, "duration": 1.0,
+                   **{f"coefficient[{i + 1}]": c for i, c in enumerate(IDER_37)}},
+}
+
+
+def columns(path, rows: np.ndarray) -> dict:
+    """The outputs of ``drive`` by name."""
+    ports = FmuInterface.read(path).ports.values()
+    return dict(zip([p.name for p in ports if p.causality == "output"], rows.T))
+
+
+@pytest.mark.parametrize("profile", list(LINE_PROFILES))
+def test_line_trajectory_gives_the_pythonfmu_builds_numbers(native_builds, profile):
+    """Before the start (s held), along the line, after the end (held again), with a
+    virtual feedback of either sign in every coordinate: every output after every step."""
+    parameters = {**LINE, **LINE_PROFILES[profile]}
+    rng = np.random.default_rng(17)
+    f_fb = rng.normal(scale=2.0, size=(1400, 3))
+    paths = native_builds["LineTrajectory"]
+    python, native = (drive(p, parameters, f_fb) for p in paths)
+    assert_same(native, python)
+    out = columns(paths[0], python)
+    t = 1e-3 * np.arange(1, len(f_fb) + 1)
+    t0, T = parameters["start_time"], parameters["duration"]
+    before, after = t < t0, t > t0 + T
+    assert before.any() and after.any()
+    assert np.ptp(out["s"][before]) == 0.0 and np.ptp(out["s"][after]) == 0.0
+    assert not out["s_dot"][before | after].any() and out["s_dot"][~(before | after)].any()
+    assert np.ptp(out["s"]) > 0.1 and np.any(np.diff(out["virtual_energy"]) < 0.0)
+    moving = out["a_d[1]"][~(before | after)]  # u[1] = 1/3 > 0: the sign of s_ddot
+    phases = {"accelerating": np.sum(moving > 0) > 10, "cruising": np.sum(moving == 0) > 10,
+              "braking": np.sum(moving < 0) > 10}
+    expected = {"trapezoidal": (True, True, True), "triangular": (True, False, True),
+                "no-ramp": (False, True, False)}.get(profile, (True, False, True))
+    assert tuple(phases.values()) == expected, phases
+
+
+BAD_LINE_PARAMETERS = [
+    {"profile": 4}, {"profile": 0}, {"duration": 0.0}, {"length": -0.1},
+    {"start_time": -1.0}, {"max_velocity": NAN}, {"coefficient[3]": INF},
+    {"x_start[2]": -INF}, {"direction[1]": NAN},
+    {"direction[1]": 0.0},  # the norm of u: the component's own check
+    {"direction[1]": 1e-13, "direction[3]": -0.0},
+    {"direction[1]": 1e-120},  # the context: values far outside the usual range
+    # v_max < L/T: the trapezoidal profile's own check, shown exactly where %g is not
+    {"profile": TRAPEZOIDAL, "length": 0.3, "duration": 0.2, "max_velocity": 1.0},
+    {"profile": TRAPEZOIDAL, "length": 0.15, "duration": 1.0, "max_velocity": 0.1499999},
+    {"profile": TRAPEZOIDAL, "length": 1e300, "duration": 1e-9, "max_velocity": 1e300},
+    # the profile before the direction; more than eight parameters set
+    {"profile": TRAPEZOIDAL, "max_velocity": 0.01, "direction[1]": 0.0},
+    {"profile": TRAPEZOIDAL, "max_velocity": 0.01, "x_start[1]": 1.0, "x_start[2]": 2.0,
+     "start_time": 0.5, "duration": 2.0}]
+
+
+@pytest.mark.parametrize("values", BAD_LINE_PARAMETERS)
+def test_bad_line_parameters_get_the_pythonfmu_builds_message(native_builds, values):
+    python, native = (logged_errors(path, values) for path in native_builds["LineTrajectory"])
+    assert python and native == python
+
+
+@pytest.mark.parametrize("step", [False, True], ids=["get", "step"])
+@pytest.mark.parametrize("f_fb", [[NAN, 0.0, 0.0], [0.0, INF, -1.5], [1e-5, -INF, 3.0]])
+def test_a_non_finite_line_feedback_gets_the_pythonfmu_builds_message(native_builds, f_fb,
+                                                                      step):
+    """The message shows the vector as numpy prints it (block_array_str)."""
+    inputs = {f"f_fb[{i + 1}]": value for i, value in enumerate(f_fb)}
+    python, native = (logged_input_errors(path, inputs, step)
+                      for path in native_builds["LineTrajectory"])
+    assert python and native == python
+
+
+def test_block_array_str_is_numpys_str(native_builds, tmp_path):
+    """The native runtime's numpy str() of a float vector, called in the built library,
+    over vectors of one to three entries of every magnitude, signed zeros, subnormals and
+    non-finite values."""
+    native = native_builds["LineTrajectory"][1]
+    with zipfile.ZipFile(native) as archive:
+        library = archive.extract("binaries/linux64/LineTrajectory.so", tmp_path)
+    function = ctypes.CDLL(library).block_array_str
+    function.argtypes = [ctypes.c_int, ctypes.POINTER(ctypes.c_double), ctypes.c_char_p,
+                         ctypes.c_size_t]
+    special = [0.0, -0.0, NAN, INF, -INF, 1.0, -1.0, 0.1, 1 / 3, 1e-5, 1e8, 123456.789,
+               1e100, 1e-300, 5e-324, 0.12345678, 0.123456785, 2.5, 1e7, 99999999.5, 1e-4,
+               1000.0, 1001.0, 9.999999999]
+    rng = np.random.default_rng(5)
+    for trial in range(1500):
+        n = int(rng.integers(1, 4))
+        kind = trial % 3
+        if kind == 0:
+            values = rng.choice(special, size=n)
+        elif kind == 1:
+            values = rng.normal(size=n) * 10.0 ** rng.integers(-8, 12, size=n)
+        else:
+            values = np.round(rng.normal(size=n) * 10.0 ** rng.integers(-3, 5),
+                              rng.integers(0, 10))
+        if rng.random() < 0.5:
+            values[rng.integers(0, n)] = rng.choice([NAN, INF, -INF])
+        buffer = ctypes.create_string_buffer(256)
+        function(n, values.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), buffer, 256)
+        assert buffer.value.decode() == str(values), values.tolist()
+
+
+def test_the_profile_integer_reads_and_refuses_as_in_the_pythonfmu_build(native_builds,
+                                                                        tmp_path):
+    """The Integer parameter: set and read back in initialisation; refused when fixed,
+    for a Real's value reference and for an output, with the Python build's messages."""
+    from fmpy.fmi2 import FMU2Slave
+
+    seen = []
+    for k, path in enumerate(native_builds["LineTrajectory"]):
+        description = fmpy.read_model_description(str(path))
+        references = {v.name: v.valueReference for v in description.modelVariables}
+        messages = []
+        fmu = FMU2Slave(guid=description.guid, instanceName="line",
+                        unzipDirectory=fmpy.extract(str(path), str(tmp_path / str(k))),
+                        modelIdentifier=description.coSimulation.modelIdentifier)
+        fmu.instantiate(callbacks=own_callbacks(messages), loggingOn=True)
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.setInteger([references["profile"]], [POLYNOMIAL])
+        read = fmu.getInteger([references["profile"]])
+        fmu.exitInitializationMode()
+        for call, arguments in ((fmu.setInteger, ([references["profile"]], [CUBIC])),
+                                (fmu.getInteger, ([references["x_d[1]"]],)),
+                                (fmu.setInteger, ([references["length"]], [1]))):
+            with contextlib.suppress(Exception):  # OK (Python) or fmi2Error (native)
+                call(*arguments)
+        fmu.terminate()
+        fmu.freeInstance()
+        seen.append((read, messages))
+    assert seen[0][0] == [POLYNOMIAL] and len(seen[0][1]) == 3
+    assert seen[1] == seen[0]
+
+
+def test_surface_probe_with_the_native_trajectory_is_the_python_run(native_builds):
+    """The polynomial profile, and the same with the native surface too: no Python FMU."""
+    python = scenario_runs("surface-probe", {"trajectory": native_builds["LineTrajectory"]})
+    assert np.ptp(python["trajectory.s"]) > 0.0
+    scenario_runs("surface-probe", {"trajectory": native_builds["LineTrajectory"],
+                                    "surface": native_builds["CompliantSurface"]})
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scenario", ["force-case2", "ider-2rpr"])
+def test_whole_line_scenarios_with_the_native_trajectory_are_the_python_runs(native_builds,
+                                                                            scenario):
+    """The trapezoidal profile with its cruise (force control, 5 kHz) and Ider's
+    polynomial through the singularity (10 kHz). No scenario uses the cubic profile."""
+    python = scenario_runs(scenario, {"trajectory": native_builds["LineTrajectory"]})
+    assert np.ptp(python["trajectory.s"]) > 0.0
+
+
+# ---------------------------------------------------------------------- both
+@pytest.mark.parametrize("name, parameters, feedback", [
+    ("SineTrajectory", {"amplitude": 0.3, "omega": 4.0}, ["f_fb"]),
+    ("LineTrajectory", {**LINE, **LINE_PROFILES["trapezoidal"]}, ["f_fb[1]", "f_fb[3]"])])
+def test_a_saved_state_restores_the_energy_as_in_the_pythonfmu_build(native_builds, tmp_path,
+                                                                      name, parameters,
+                                                                      feedback):
+    """The meter is the sources' state: saved, run on, restored (also serialized into a new
+    instance), run on again: the same energy bit for bit, and the Python build's."""
+    from fmpy.fmi2 import FMU2Slave
+
+    runs = []
+    for k, path in enumerate(native_builds[name]):
+        description = fmpy.read_model_description(str(path))
+        references = {v.name: v.valueReference for v in description.modelVariables}
+        directory = fmpy.extract(str(path), str(tmp_path / str(k)))
+        messages = []
+
+        def instance():
+            fmu = FMU2Slave(guid=description.guid, unzipDirectory=directory, instanceName="s",
+                            modelIdentifier=description.coSimulation.modelIdentifier)
+            fmu.instantiate(callbacks=own_callbacks(messages), loggingOn=True)
+            return fmu
+
+        def run_on(fmu, start, steps):
+            energy = []
+            for n in range(start, start + steps):
+                fmu.setReal([references[f] for f in feedback],
+                            [np.sin(0.1 * n + j) for j in range(len(feedback))])
+                fmu.doStep(n * 1e-2, 1e-2)
+                energy.append(fmu.getReal([references["virtual_energy"]])[0])
+            return energy
+
+        fmu = instance()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.setReal([references[n] for n in parameters if n != "profile"],
+                    [v for n, v in parameters.items() if n != "profile"])
+        if "profile" in parameters:
+            fmu.setInteger([references["profile"]], [parameters["profile"]])
+        fmu.exitInitializationMode()
+        run_on(fmu, 0, 30)
+        state = fmu.getFMUstate()
+        first = run_on(fmu, 30, 60)
+        fmu.setFMUstate(state)
+        assert run_on(fmu, 30, 60) == first
+        serialized = fmu.serializeFMUstate(state)
+        fmu.freeFMUstate(state)
+        fmu.terminate()
+        fmu.freeInstance()
+        other = instance()
+        restored = other.deSerializeFMUstate(serialized)
+        other.setFMUstate(restored)
+        assert run_on(other, 30, 60) == first
+        other.freeFMUstate(restored)
+        other.terminate()
+        other.freeInstance()
+        assert messages == [] and np.ptp(first) > 0.0
+        runs.append(first)
+    assert_same(np.array(runs[1]), np.array(runs[0]))
