@@ -78,6 +78,10 @@ void block_set_vector(Block *block, const char *name, int size, const double *va
  * the FMI layer logs with status Error. Returns -1 for ``return block_invalid(...)``. */
 int block_invalid(Block *block, const char *format, ...);
 
+/* A ValueError the model raises in its own terms (fmus/block.py, _fail): reported as
+ * "ValueError: <message> (<block_context>)". Returns -1. */
+int block_value_error(Block *block, const char *format, ...);
+
 /* ``value`` as Python's repr() writes a float (the messages of the Python build). */
 void block_repr(double value, char *out, size_t size);
 

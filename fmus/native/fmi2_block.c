@@ -67,6 +67,16 @@ int block_invalid(Block *block, const char *format, ...) {
     return -1;
 }
 
+int block_value_error(Block *block, const char *format, ...) {
+    char message[900], context[1024];
+    va_list arguments;
+    va_start(arguments, format);
+    vsnprintf(message, sizeof message, format, arguments);
+    va_end(arguments);
+    block_context(block, context, sizeof context);
+    return block_invalid(block, "ValueError: %s (%s)", message, context);
+}
+
 void block_repr(double value, char *out, size_t size) {
     if (isnan(value)) { snprintf(out, size, "nan"); return; }
     if (isinf(value)) { snprintf(out, size, value > 0 ? "inf" : "-inf"); return; }
@@ -258,14 +268,20 @@ static int evaluate(Instance *instance) {
     Block *block = &instance->block;
     double saved[MODEL_VARIABLE_COUNT];
     memcpy(saved, block->values, sizeof saved);
-    int status = MODEL.compute_outputs(block);
+    int status = MODEL.compute_outputs(block), bad = -1, more = 0;
     for (size_t i = 0; status == 0 && i < block->count; i++)
         if (block->variables[i].causality == OUTPUT && !isfinite(block->values[i])) {
-            char context[1024];
-            block_context(block, context, sizeof context);
-            status = block_invalid(block, "output %s = %g is not finite (%s)",
-                                   block->variables[i].name, block->values[i], context);
+            if (bad < 0) bad = (int)i;
+            else more++;
         }
+    if (bad >= 0) {  /* the first, as fmus/block.py names it */
+        char value[40], others[40] = "", context[1024];
+        block_repr(block->values[bad], value, sizeof value);
+        if (more > 0) snprintf(others, sizeof others, " (and %d more)", more);
+        block_context(block, context, sizeof context);
+        status = block_invalid(block, "output %s = %s is not finite%s (%s)",
+                               block->variables[bad].name, value, others, context);
+    }
     if (status != 0) {
         for (size_t i = 0; i < block->count; i++)
             if (block->variables[i].causality == OUTPUT) block->values[i] = saved[i];
