@@ -85,6 +85,9 @@ int block_value_error(Block *block, const char *format, ...);
 /* ``value`` as Python's repr() writes a float (the messages of the Python build). */
 void block_repr(double value, char *out, size_t size);
 
+/* ``values`` as Python's repr() writes a list of floats (numpy's tolist() in a message). */
+void block_list_repr(int n, const double *values, char *out, size_t size);
+
 /* ``values`` as numpy's str() writes a float array (the messages of CosimBlock.finite_input
  * for a vector): the default print options (precision 8, floatmode "maxprec"), on one line
  * (numpy wraps at 75 characters, which a few numbers never reach). */

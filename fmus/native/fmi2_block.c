@@ -90,6 +90,16 @@ void block_repr(double value, char *out, size_t size) {
     }
 }
 
+void block_list_repr(int n, const double *values, char *out, size_t size) {
+    size_t used = (size_t)snprintf(out, size, "[");
+    for (int i = 0; i < n && used < size; i++) {
+        char value[40];
+        block_repr(values[i], value, sizeof value);
+        used += (size_t)snprintf(out + used, size - used, "%s%s", i ? ", " : "", value);
+    }
+    if (used < size) snprintf(out + used, size - used, "]");
+}
+
 /* Dragon4's unique digits of x (numpy's format_float_positional or _scientific) cut off
  * at 8 digits after the point: how many there are, its zeros trimmed. */
 static int digits_of(double x, int scientific, char *out, size_t size) {
