@@ -19,13 +19,15 @@ SineMotion sine_trajectory_evaluate(const SineTrajectory *source, double t) {
     return (SineMotion){source->offset + A * s, A * w * c, -A * w * w * s};
 }
 
-double sine_trajectory_virtual_power(const SineTrajectory *source, double f_fb, double t) {
+int sine_trajectory_virtual_power(const SineTrajectory *source, double f_fb, double t,
+                                  double *power, char *error, size_t size) {
     double v_d = sine_trajectory_evaluate(source, t).v;
-    return virtual_energy_meter_power(1, &f_fb, &v_d);
+    return virtual_energy_meter_power(1, &f_fb, &v_d, power, error, size);
 }
 
-double sine_trajectory_advance(SineTrajectory *source, double f_fb, double t, double h) {
+int sine_trajectory_advance(SineTrajectory *source, double f_fb, double t, double h,
+                            char *error, size_t size) {
     double before = sine_trajectory_evaluate(source, t).x;
     double after = sine_trajectory_evaluate(source, t + h).x;
-    return virtual_energy_meter_advance(&source->meter, 1, &f_fb, &before, &after);
+    return virtual_energy_meter_advance(&source->meter, 1, &f_fb, &before, &after, error, size);
 }

@@ -36,10 +36,14 @@ void sine_trajectory_make(SineTrajectory *source, double amplitude, double omega
 /* SineTrajectory.evaluate(t): (x_d, v_d, a_d) at time t [s]. */
 SineMotion sine_trajectory_evaluate(const SineTrajectory *source, double t);
 
-/* SineTrajectory.virtual_power(f_fb, t): f_fb v_d(t). */
-double sine_trajectory_virtual_power(const SineTrajectory *source, double f_fb, double t);
+/* SineTrajectory.virtual_power(f_fb, t): f_fb v_d(t) into *power; 0, or -1 with the
+ * meter's message in ``error`` (v_d not finite). */
+int sine_trajectory_virtual_power(const SineTrajectory *source, double f_fb, double t,
+                                  double *power, char *error, size_t size);
 
-/* SineTrajectory.advance(f_fb, t, h): add f_fb (x_d(t + h) - x_d(t)); the new energy. */
-double sine_trajectory_advance(SineTrajectory *source, double f_fb, double t, double h);
+/* SineTrajectory.advance(f_fb, t, h): add f_fb (x_d(t + h) - x_d(t)) to the energy; 0, or
+ * -1 with the meter's message in ``error`` (x_d not finite). */
+int sine_trajectory_advance(SineTrajectory *source, double f_fb, double t, double h,
+                            char *error, size_t size);
 
 #endif

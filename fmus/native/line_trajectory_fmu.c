@@ -27,13 +27,6 @@ static void shown(double number, char *out, size_t size) {
     if (strtod(out, NULL) != number) block_repr(number, out, size);
 }
 
-/* A ValueError of the component, with the context the Python build appends. */
-static int value_error(Block *block, const char *message) {
-    char context[1024];
-    block_context(block, context, sizeof context);
-    return block_invalid(block, "ValueError: %s (%s)", message, context);
-}
-
 static int profile_of(Block *block, PathProfile *profile) {
     double L = block_value(block, "length"), T = block_value(block, "duration");
     double t0 = block_value(block, "start_time");
@@ -44,11 +37,10 @@ static int profile_of(Block *block, PathProfile *profile) {
     case TRAPEZOIDAL: {
         double v_max = block_value(block, "max_velocity");
         if (trapezoidal_profile(profile, L, T, v_max, t0) == 0) return 0;
-        char v[40], message[200];
+        char v[40];
         shown(v_max, v, sizeof v);
-        snprintf(message, sizeof message, "max_velocity v_max = %s m/s is out of range: must "
-                 "be finite and >= L/T = %g m/s", v, L / T);
-        return value_error(block, message);
+        return block_value_error(block, "max_velocity v_max = %s m/s is out of range: must be "
+                                 "finite and >= L/T = %g m/s", v, L / T);
     }
     default: {
         double c[COEFFICIENTS];
@@ -67,12 +59,10 @@ static int build(Block *block) {
     block_vector(block, "x_start", LINE_COORDINATES, start);
     block_vector(block, "direction", LINE_COORDINATES, u);
     if (line_trajectory_make(&source->trajectory, start, u, profile) != 0) {
-        char shown_u[LINE_COORDINATES][40], message[300];
-        for (int i = 0; i < LINE_COORDINATES; i++)
-            block_repr(u[i], shown_u[i], sizeof shown_u[i]);
-        snprintf(message, sizeof message, "direction u = [%s, %s, %s] is out of range: its "
-                 "norm must be > %g", shown_u[0], shown_u[1], shown_u[2], LINE_NORM_TOLERANCE);
-        return value_error(block, message);
+        char list[200];
+        block_list_repr(LINE_COORDINATES, u, list, sizeof list);
+        return block_value_error(block, "direction u = %s is out of range: its norm must be > "
+                                 "%g", list, LINE_NORM_TOLERANCE);
     }
     virtual_energy_meter_make(&source->meter);
     return 0;
@@ -100,10 +90,13 @@ static int compute_outputs(Block *block) {
     block_set_vector(block, "j_d", LINE_COORDINATES, motion.j);
     block_set(block, "s", path.s[0]);
     block_set(block, "s_dot", path.s[1]);
-    double f_fb[LINE_COORDINATES];
+    double f_fb[LINE_COORDINATES], power;
+    char error[400];
     if (feedback(block, f_fb) != 0) return -1;
-    block_set(block, "virtual_power",
-              virtual_energy_meter_power(LINE_COORDINATES, f_fb, motion.v));
+    if (virtual_energy_meter_power(LINE_COORDINATES, f_fb, motion.v, &power, error,
+                                   sizeof error) != 0)
+        return block_value_error(block, "%s", error);
+    block_set(block, "virtual_power", power);
     block_set(block, "virtual_energy", source->meter.energy);
     return 0;
 }
@@ -113,8 +106,11 @@ static int advance(Block *block, double t, double h) {
     double before[LINE_COORDINATES], after[LINE_COORDINATES], f_fb[LINE_COORDINATES];
     line_trajectory_position(&source->trajectory, t, before);
     line_trajectory_position(&source->trajectory, t + h, after);
+    char error[400];
     if (feedback(block, f_fb) != 0) return -1;
-    virtual_energy_meter_advance(&source->meter, LINE_COORDINATES, f_fb, before, after);
+    if (virtual_energy_meter_advance(&source->meter, LINE_COORDINATES, f_fb, before, after,
+                                     error, sizeof error) != 0)
+        return block_value_error(block, "%s", error);
     return 0;
 }
 

@@ -31,17 +31,22 @@ static int compute_outputs(Block *block) {
     block_set(block, "x_d", motion.x);
     block_set(block, "v_d", motion.v);
     block_set(block, "a_d", motion.a);
-    double f_fb;
+    double f_fb, power;
+    char error[400];
     if (feedback(block, &f_fb) != 0) return -1;
-    block_set(block, "virtual_power", sine_trajectory_virtual_power(source, f_fb, block->time));
+    if (sine_trajectory_virtual_power(source, f_fb, block->time, &power, error, sizeof error))
+        return block_value_error(block, "%s", error);
+    block_set(block, "virtual_power", power);
     block_set(block, "virtual_energy", source->meter.energy);
     return 0;
 }
 
 static int advance(Block *block, double t, double h) {
     double f_fb;
+    char error[400];
     if (feedback(block, &f_fb) != 0) return -1;
-    sine_trajectory_advance(block->state, f_fb, t, h);
+    if (sine_trajectory_advance(block->state, f_fb, t, h, error, sizeof error) != 0)
+        return block_value_error(block, "%s", error);
     return 0;
 }
 

@@ -34,20 +34,21 @@ def assert_same(native: np.ndarray, python: np.ndarray) -> None:
     assert np.allclose(native, python, rtol=RTOL, atol=ATOL), np.abs(native - python).max()
 
 
-def logged_input_errors(path, inputs: dict, step: bool) -> list:
-    """What the FMU logs with status Error when, after initialisation with the default
-    parameters, the ``inputs`` are set and then the outputs read (``step`` False) or a
-    step made (``step`` True)."""
-    with instance_in_initialization(path, {}) as instance:
-        instance.exit_initialization_mode()
-        u = instance.transfer(list(inputs))
-        u.values[:] = list(inputs.values())
-        instance.set_reals(u)
-        with contextlib.suppress(SimulationError):  # logged (Python) or also returned (native)
-            if step:
-                instance.do_step(0.0, 1e-3)
-            else:
+def logged_run_errors(path, inputs: dict, steps: int, parameters: dict = {},
+                      step: float = 1e-3) -> list:
+    """What the FMU logs with status Error when, initialised with ``parameters``, the
+    ``inputs`` are set and then the outputs read (``steps`` 0) or up to ``steps`` steps of
+    ``step`` made: to the first failure, in initialisation too."""
+    with instance_in_initialization(path, parameters) as instance:
+        with contextlib.suppress(SimulationError):  # logged (Python), also returned (native)
+            instance.exit_initialization_mode()
+            u = instance.transfer(list(inputs))
+            u.values[:] = list(inputs.values())
+            instance.set_reals(u)
+            if steps == 0:
                 instance.get_reals(instance.transfer(["virtual_power"]))
+            for k in range(steps):
+                instance.do_step(k * step, step)
         return [text for status, _, text in instance.messages if status >= 3]
 
 
@@ -90,7 +91,20 @@ def test_bad_sine_parameters_get_the_pythonfmu_builds_message(native_builds, val
 @pytest.mark.parametrize("value", [NAN, INF, -INF])
 def test_a_non_finite_sine_feedback_gets_the_pythonfmu_builds_message(native_builds, value,
                                                                       step):
-    python, native = (logged_input_errors(path, {"f_fb": value}, step)
+    python, native = (logged_run_errors(path, {"f_fb": value}, int(step))
+                      for path in native_builds["SineTrajectory"])
+    assert python and native == python
+
+
+@pytest.mark.parametrize("parameters, steps", [
+    ({"amplitude": 1e300, "omega": 1e10}, 0),  # v_d overflows: the meter refuses it
+    # x_d and a_d overflow, v_d does not: the outputs are refused, the first named
+    ({"amplitude": 1e308, "omega": 1.5, "phase": 1.5, "offset": 1e308}, 0),
+    # x_d(t + h) overflows at t = 0.92 s: the meter's advance refuses it
+    ({"amplitude": 1e308, "omega": 1.0, "offset": 1e308}, 200)])
+def test_an_overflowing_sine_gets_the_pythonfmu_builds_message(native_builds, parameters,
+                                                               steps):
+    python, native = (logged_run_errors(path, {}, steps, parameters, step=1e-2)
                       for path in native_builds["SineTrajectory"])
     assert python and native == python
 
@@ -202,7 +216,19 @@ def test_a_non_finite_line_feedback_gets_the_pythonfmu_builds_message(native_bui
                                                                       step):
     """The message shows the vector as numpy prints it (block_array_str)."""
     inputs = {f"f_fb[{i + 1}]": value for i, value in enumerate(f_fb)}
-    python, native = (logged_input_errors(path, inputs, step)
+    python, native = (logged_run_errors(path, inputs, int(step))
+                      for path in native_builds["LineTrajectory"])
+    assert python and native == python
+
+
+@pytest.mark.parametrize("parameters, steps", [
+    ({"profile": CUBIC, "length": 1e300, "duration": 1e-9}, 0),  # v_d = [nan, nan, nan]
+    # s(t + h) overflows at t = 23.8 s (u has every sign): the meter's advance refuses it
+    ({**LINE, "profile": POLYNOMIAL, "start_time": 0.0, "duration": 30.0,
+      "coefficient[7]": 1e300}, 40)])
+def test_an_overflowing_line_gets_the_pythonfmu_builds_message(native_builds, parameters,
+                                                               steps):
+    python, native = (logged_run_errors(path, {}, steps, parameters, step=1.0)
                       for path in native_builds["LineTrajectory"])
     assert python and native == python
 
