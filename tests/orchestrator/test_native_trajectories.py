@@ -34,12 +34,12 @@ def assert_same(native: np.ndarray, python: np.ndarray) -> None:
     assert np.allclose(native, python, rtol=RTOL, atol=ATOL), np.abs(native - python).max()
 
 
-def logged_run_errors(path, inputs: dict, steps: int, parameters: dict = {},
+def logged_run_errors(path, inputs: dict, steps: int, parameters: Optional[dict] = None,
                       step: float = 1e-3) -> list:
     """What the FMU logs with status Error when, initialised with ``parameters``, the
     ``inputs`` are set and then the outputs read (``steps`` 0) or up to ``steps`` steps of
     ``step`` made: to the first failure, in initialisation too."""
-    with instance_in_initialization(path, parameters) as instance:
+    with instance_in_initialization(path, parameters or {}) as instance:
         with contextlib.suppress(SimulationError):  # logged (Python), also returned (native)
             instance.exit_initialization_mode()
             u = instance.transfer(list(inputs))
@@ -52,9 +52,13 @@ def logged_run_errors(path, inputs: dict, steps: int, parameters: dict = {},
         return [text for status, _, text in instance.messages if status >= 3]
 
 
-# ---------------------------------------------------------------------- SineTrajectory
-SINE_OUTPUTS = ["x_d", "v_d", "a_d", "virtual_power", "virtual_energy"]  # description order
+def columns(path, rows: np.ndarray) -> dict:
+    """The outputs of ``drive`` by name."""
+    ports = FmuInterface.read(path).ports.values()
+    return dict(zip([p.name for p in ports if p.causality == "output"], rows.T))
 
+
+# ---------------------------------------------------------------------- SineTrajectory
 
 @pytest.mark.parametrize("parameters", [
     {"amplitude": -0.35, "omega": 2.7, "phase": 0.4, "offset": 0.05},
@@ -65,11 +69,11 @@ def test_sine_trajectory_gives_the_pythonfmu_builds_numbers(native_builds, param
     every step."""
     rng = np.random.default_rng(17)
     f_fb = (3.0 * np.sin(np.arange(2000) * 0.013) + rng.normal(scale=1.0, size=2000))[:, None]
-    python, native = (drive(p, parameters, f_fb, step=5e-3)
-                      for p in native_builds["SineTrajectory"])
+    paths = native_builds["SineTrajectory"]
+    python, native = (drive(p, parameters, f_fb, step=5e-3) for p in paths)
     assert_same(native, python)
-    v_d, power, energy = (python[:, SINE_OUTPUTS.index(n)] for n in
-                          ("v_d", "virtual_power", "virtual_energy"))
+    out = columns(paths[0], python)
+    v_d, power, energy = out["v_d"], out["virtual_power"], out["virtual_energy"]
     if parameters["omega"] > 0.0:  # moving both ways, energy delivered and taken back
         assert v_d.min() < 0.0 < v_d.max() and power.min() < 0.0 < power.max()
         assert np.ptp(energy) > 0.05 and np.any(np.diff(energy) < 0.0)
@@ -155,12 +159,6 @@ LINE_PROFILES = {
 }
 
 
-def columns(path, rows: np.ndarray) -> dict:
-    """The outputs of ``drive`` by name."""
-    ports = FmuInterface.read(path).ports.values()
-    return dict(zip([p.name for p in ports if p.causality == "output"], rows.T))
-
-
 @pytest.mark.parametrize("profile", list(LINE_PROFILES))
 def test_line_trajectory_gives_the_pythonfmu_builds_numbers(native_builds, profile):
     """Before the start (s held), along the line, after the end (held again), with a
@@ -221,6 +219,7 @@ def test_a_non_finite_line_feedback_gets_the_pythonfmu_builds_message(native_bui
     assert python and native == python
 
 
+@pytest.mark.filterwarnings("ignore:invalid value:RuntimeWarning")  # the Python build's inf * 0
 @pytest.mark.parametrize("parameters, steps", [
     ({"profile": CUBIC, "length": 1e300, "duration": 1e-9}, 0),  # v_d = [nan, nan, nan]
     # s(t + h) overflows at t = 23.8 s (u has every sign): the meter's advance refuses it
@@ -266,8 +265,9 @@ def test_block_array_str_is_numpys_str(native_builds, tmp_path):
 
 def test_the_profile_integer_reads_and_refuses_as_in_the_pythonfmu_build(native_builds,
                                                                         tmp_path):
-    """The Integer parameter: set and read back in initialisation; refused when fixed,
-    for a Real's value reference and for an output, with the Python build's messages."""
+    """The Integer parameter: set and read back in initialisation; refused when fixed, and
+    the value references of Reals refused (an output read, a parameter set), with the
+    Python build's messages."""
     from fmpy.fmi2 import FMU2Slave
 
     seen = []
@@ -315,62 +315,68 @@ def test_whole_line_scenarios_with_the_native_trajectory_are_the_python_runs(nat
 
 
 # ---------------------------------------------------------------------- both
+def energies_around_a_saved_state(path, parameters: dict, feedback: list, folder) -> list:
+    """The energy over 60 steps of 10 ms after a state saved at 0.3 s: run on, restored and
+    run again, serialized into a new instance and run again (each the same, bit for bit,
+    with nothing logged)."""
+    from fmpy.fmi2 import FMU2Slave
+
+    description = fmpy.read_model_description(str(path))
+    references = {v.name: v.valueReference for v in description.modelVariables}
+    directory = fmpy.extract(str(path), str(folder))
+    messages = []
+
+    def instance():
+        fmu = FMU2Slave(guid=description.guid, unzipDirectory=directory, instanceName="s",
+                        modelIdentifier=description.coSimulation.modelIdentifier)
+        fmu.instantiate(callbacks=own_callbacks(messages), loggingOn=True)
+        return fmu
+
+    def run_on(fmu, start, steps):
+        energy = []
+        for n in range(start, start + steps):
+            fmu.setReal([references[f] for f in feedback],
+                        [np.sin(0.1 * n + j) for j in range(len(feedback))])
+            fmu.doStep(n * 1e-2, 1e-2)
+            energy.append(fmu.getReal([references["virtual_energy"]])[0])
+        return energy
+
+    reals = {n: v for n, v in parameters.items() if n != "profile"}
+    fmu = instance()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setReal([references[n] for n in reals], list(reals.values()))
+    if "profile" in parameters:
+        fmu.setInteger([references["profile"]], [parameters["profile"]])
+    fmu.exitInitializationMode()
+    run_on(fmu, 0, 30)
+    state = fmu.getFMUstate()
+    first = run_on(fmu, 30, 60)
+    fmu.setFMUstate(state)
+    assert run_on(fmu, 30, 60) == first
+    serialized = fmu.serializeFMUstate(state)
+    fmu.freeFMUstate(state)
+    fmu.terminate()
+    fmu.freeInstance()
+    other = instance()
+    restored = other.deSerializeFMUstate(serialized)
+    other.setFMUstate(restored)
+    assert run_on(other, 30, 60) == first
+    other.freeFMUstate(restored)
+    other.terminate()
+    other.freeInstance()
+    assert messages == []
+    return first
+
+
 @pytest.mark.parametrize("name, parameters, feedback", [
     ("SineTrajectory", {"amplitude": 0.3, "omega": 4.0}, ["f_fb"]),
     ("LineTrajectory", {**LINE, **LINE_PROFILES["trapezoidal"]}, ["f_fb[1]", "f_fb[3]"])])
 def test_a_saved_state_restores_the_energy_as_in_the_pythonfmu_build(native_builds, tmp_path,
                                                                       name, parameters,
                                                                       feedback):
-    """The meter is the sources' state: saved, run on, restored (also serialized into a new
-    instance), run on again: the same energy bit for bit, and the Python build's."""
-    from fmpy.fmi2 import FMU2Slave
-
-    runs = []
-    for k, path in enumerate(native_builds[name]):
-        description = fmpy.read_model_description(str(path))
-        references = {v.name: v.valueReference for v in description.modelVariables}
-        directory = fmpy.extract(str(path), str(tmp_path / str(k)))
-        messages = []
-
-        def instance():
-            fmu = FMU2Slave(guid=description.guid, unzipDirectory=directory, instanceName="s",
-                            modelIdentifier=description.coSimulation.modelIdentifier)
-            fmu.instantiate(callbacks=own_callbacks(messages), loggingOn=True)
-            return fmu
-
-        def run_on(fmu, start, steps):
-            energy = []
-            for n in range(start, start + steps):
-                fmu.setReal([references[f] for f in feedback],
-                            [np.sin(0.1 * n + j) for j in range(len(feedback))])
-                fmu.doStep(n * 1e-2, 1e-2)
-                energy.append(fmu.getReal([references["virtual_energy"]])[0])
-            return energy
-
-        fmu = instance()
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        fmu.setReal([references[n] for n in parameters if n != "profile"],
-                    [v for n, v in parameters.items() if n != "profile"])
-        if "profile" in parameters:
-            fmu.setInteger([references["profile"]], [parameters["profile"]])
-        fmu.exitInitializationMode()
-        run_on(fmu, 0, 30)
-        state = fmu.getFMUstate()
-        first = run_on(fmu, 30, 60)
-        fmu.setFMUstate(state)
-        assert run_on(fmu, 30, 60) == first
-        serialized = fmu.serializeFMUstate(state)
-        fmu.freeFMUstate(state)
-        fmu.terminate()
-        fmu.freeInstance()
-        other = instance()
-        restored = other.deSerializeFMUstate(serialized)
-        other.setFMUstate(restored)
-        assert run_on(other, 30, 60) == first
-        other.freeFMUstate(restored)
-        other.terminate()
-        other.freeInstance()
-        assert messages == [] and np.ptp(first) > 0.0
-        runs.append(first)
-    assert_same(np.array(runs[1]), np.array(runs[0]))
+    """The meter is the sources' state: restored as the Python build restores it."""
+    python, native = (energies_around_a_saved_state(path, parameters, feedback, tmp_path / k)
+                      for k, path in zip(("python", "native"), native_builds[name]))
+    assert np.ptp(python) > 0.0
+    assert_same(np.array(native), np.array(python))
