@@ -88,9 +88,9 @@ void block_repr(double value, char *out, size_t size);
 /* ``values`` as Python's repr() writes a list of floats (numpy's tolist() in a message). */
 void block_list_repr(int n, const double *values, char *out, size_t size);
 
-/* ``values`` as numpy's str() writes a float array (the messages of CosimBlock.finite_input
- * for a vector): the default print options (precision 8, floatmode "maxprec"), on one line
- * (numpy wraps at 75 characters, which a few numbers never reach). */
+/* ``values`` (n >= 1) as numpy's str() writes a float array (the messages of
+ * CosimBlock.finite_input for a vector): the default print options (precision 8, floatmode
+ * "maxprec"), on one line (numpy wraps at 75 characters, which a few numbers never reach). */
 void block_array_str(int n, const double *values, char *out, size_t size);
 
 /* The context the Python build adds to an error a model raises in its own terms
