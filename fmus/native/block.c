@@ -21,6 +21,21 @@ void block_set(Block *block, const char *name, double value) {
     block->values[block_index(block, name)] = value;
 }
 
+/* The position of the element ``name[index]``. */
+static int element_index(const Block *block, const char *name, int index) {
+    char element[64];
+    snprintf(element, sizeof element, "%s[%d]", name, index);
+    return block_index(block, element);
+}
+
+void block_vector(const Block *block, const char *name, int size, double *out) {
+    for (int i = 0; i < size; i++) out[i] = block->values[element_index(block, name, i + 1)];
+}
+
+void block_set_vector(Block *block, const char *name, int size, const double *values) {
+    for (int i = 0; i < size; i++) block->values[element_index(block, name, i + 1)] = values[i];
+}
+
 int block_choice(const Block *block, const char *name) {
     return (int)block->values[block_index(block, name)];
 }
@@ -43,6 +58,16 @@ int block_invalid(Block *block, const char *format, ...) {
     vsnprintf(block->error, block->error_size, format, arguments);
     va_end(arguments);
     return -1;
+}
+
+int block_value_error(Block *block, const char *format, ...) {
+    char message[900], context[1024];
+    va_list arguments;
+    va_start(arguments, format);
+    vsnprintf(message, sizeof message, format, arguments);
+    va_end(arguments);
+    block_context(block, context, sizeof context);
+    return block_invalid(block, "ValueError: %s (%s)", message, context);
 }
 
 void block_repr(double value, char *out, size_t size) {
@@ -69,6 +94,91 @@ int block_finite_inputs(Block *block, const char *const names[], size_t count,
         }
     }
     return 0;
+}
+
+void block_list_repr(int n, const double *values, char *out, size_t size) {
+    size_t used = (size_t)snprintf(out, size, "[");
+    for (int i = 0; i < n && used < size; i++) {
+        char value[40];
+        block_repr(values[i], value, sizeof value);
+        used += (size_t)snprintf(out + used, size - used, "%s%s", i ? ", " : "", value);
+    }
+    if (used < size) snprintf(out + used, size - used, "]");
+}
+
+/* Dragon4's unique digits of x (numpy's format_float_positional or _scientific) cut off
+ * at 8 digits after the point: how many there are, its zeros trimmed. */
+static int digits_of(double x, int scientific, char *out, size_t size) {
+    for (int k = 0; k < 8; k++) {
+        snprintf(out, size, scientific ? "%.*e" : "%.*f", k, x);
+        if (strtod(out, NULL) == x) return k;
+    }
+    snprintf(out, size, scientific ? "%.8e" : "%.8f", x);
+    char *end = scientific ? strchr(out, 'e') : out + strlen(out);
+    int k = 8;
+    for (; k > 0 && end[-1] == '0'; k--, end--) memmove(end - 1, end, strlen(end) + 1);
+    return k;
+}
+
+void block_array_str(int n, const double *values, char *out, size_t size) {
+    double low = INFINITY, high = 0.0;
+    int negative_inf = 0;
+    for (int i = 0; i < n; i++) {
+        double magnitude = fabs(values[i]);
+        if (isfinite(values[i]) && magnitude != 0.0) {
+            low = fmin(low, magnitude);
+            high = fmax(high, magnitude);
+        }
+        negative_inf |= isinf(values[i]) && values[i] < 0.0;
+    }
+    /* numpy's FloatingFormat: exponential if a non-zero magnitude is >= 1e8 or < 1e-4, or
+     * the largest over the smallest > 1000; the pads line the values up on the point */
+    int scientific = high > 0.0 && (high >= 1e8 || low < 1e-4 || high / low > 1000.0);
+    char text[n][48];
+    int point[n], fraction[n];
+    int pad_left = 0, pad_right = 0, exponent = 0;
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(values[i])) continue;
+        fraction[i] = digits_of(values[i], scientific, text[i], sizeof text[i]);
+        point[i] = (int)strcspn(text[i], ".e");
+        pad_left = point[i] > pad_left ? point[i] : pad_left;
+        pad_right = fraction[i] > pad_right ? fraction[i] : pad_right;
+        if (scientific) {
+            int length = (int)strlen(strchr(text[i], 'e') + 2);  /* "e-05": 2 */
+            exponent = length > exponent ? length : exponent;
+        }
+    }
+    int precision = pad_right;  /* scientific: the digits of every mantissa */
+    if (scientific) pad_right = exponent + 2 + precision;
+    for (int i = 0; i < n; i++)  /* room for "nan", "inf" or "-inf" */
+        if (!isfinite(values[i])) {
+            int room = 3 + negative_inf - (pad_right + 1);
+            pad_left = room > pad_left ? room : pad_left;
+        }
+    size_t used = (size_t)snprintf(out, size, "[");
+    for (int i = 0; i < n && used < size; i++) {
+        double x = values[i];
+        if (i > 0) used += (size_t)snprintf(out + used, size - used, " ");
+        if (used >= size) break;
+        if (!isfinite(x)) {
+            used += (size_t)snprintf(out + used, size - used, "%*s", pad_left + pad_right + 1,
+                                     isnan(x) ? "nan" : x > 0.0 ? "inf" : "-inf");
+        } else if (scientific) {  /* the digits of x to the precision (Dragon4's min_digits) */
+            char mantissa[48];
+            snprintf(mantissa, sizeof mantissa, "%.*e", precision, x);
+            const char *e = strchr(mantissa, 'e');
+            int whole = (int)strcspn(mantissa, ".e");
+            used += (size_t)snprintf(out + used, size - used, "%*.*s.%.*se%c%0*d", pad_left,
+                                     whole, mantissa, precision,
+                                     precision ? mantissa + whole + 1 : "", e[1], exponent,
+                                     abs(atoi(e + 2)));
+        } else {
+            used += (size_t)snprintf(out + used, size - used, "%*.*s.%-*.*s", pad_left,
+                                     point[i], text[i], pad_right, fraction[i],
+                                     fraction[i] ? text[i] + point[i] + 1 : "");
+        }
+    }
+    if (used < size) snprintf(out + used, size - used, "]");
 }
 
 void block_text_repr(const char *text, char *out, size_t size) {

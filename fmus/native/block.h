@@ -87,6 +87,10 @@ void block_set(Block *block, const char *name, double value);
 int block_finite_inputs(Block *block, const char *const names[], size_t count,
                         double values[]);
 
+/* The vector ``name`` ("name[1]" .. "name[size]") read into ``out``, and written. */
+void block_vector(const Block *block, const char *name, int size, double *out);
+void block_set_vector(Block *block, const char *name, int size, const double *values);
+
 /* The position in its choices of the string parameter ``name`` (valid once the
  * parameters are checked, that is in build and after), and its text. */
 int block_choice(const Block *block, const char *name);
@@ -100,8 +104,20 @@ int block_check_sample_time(Block *block, double h, const char *name, const char
  * the FMI layer logs with status Error. Returns -1 for ``return block_invalid(...)``. */
 int block_invalid(Block *block, const char *format, ...);
 
+/* A ValueError the model raises in its own terms (fmus/block.py, _fail): reported as
+ * "ValueError: <message> (<block_context>)". Returns -1. */
+int block_value_error(Block *block, const char *format, ...);
+
 /* ``value`` as Python's repr() writes a float (the messages of the Python build). */
 void block_repr(double value, char *out, size_t size);
+
+/* ``values`` as Python's repr() writes a list of floats (numpy's tolist() in a message). */
+void block_list_repr(int n, const double *values, char *out, size_t size);
+
+/* ``values`` (n >= 1) as numpy's str() writes a float array (the messages of
+ * CosimBlock.finite_input for a vector): the default print options (precision 8, floatmode
+ * "maxprec"), on one line (numpy wraps at 75 characters, which a few numbers never reach). */
+void block_array_str(int n, const double *values, char *out, size_t size);
 
 /* ``text`` as Python's repr() writes a str: in single quotes, or in double quotes if it
  * holds a single quote and no double one (other escapes: a backslash and the quote). */

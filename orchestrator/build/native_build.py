@@ -44,6 +44,8 @@ COMPONENTS_NATIVE_DIR = FMUS_DIR.parent / "components" / "native"
 #: components/native, without the extension).
 NATIVE = {
     "CompliantSurface": ("compliant_surface_fmu", ["compliant_surface"]),
+    "SineTrajectory": ("sine_trajectory_fmu", ["sine_trajectory", "virtual_energy", "dense"]),
+    "LineTrajectory": ("line_trajectory_fmu", ["line_trajectory", "virtual_energy", "dense"]),
     "TipPDController": ("tip_pd_fmu", ["tip_pd"]),
     "HubPDController": ("hub_pd_fmu", ["hub_pd"]),
     "PassivityTwoPort": ("passivity_two_port_fmu", ["passivity"]),
