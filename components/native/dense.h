@@ -13,6 +13,11 @@
  * LinAlgError "Singular matrix") or n out of 1..DENSE_MAX. */
 int dense_solve(int n, double *a, double *b);
 
+/* det A (numpy.linalg.det: the LU factors of dense_solve, the determinant as numpy
+ * forms it, sign * exp(sum log |u_ii|)); a (n x n, 1..DENSE_MAX) is overwritten; 0 for an
+ * exactly singular a. */
+double dense_determinant(int n, double *a);
+
 /* y = A x for A (rows x columns). */
 void dense_multiply(int rows, int columns, const double *a, const double *x, double *y);
 
