@@ -144,3 +144,17 @@ def test_matrix_exponential_is_scipys_expm(native, scale):
             expected = scipy.linalg.expm(a)
             error = np.abs(e - expected).max() / np.abs(expected).max()
             assert error <= 1e3 * EPS * max(1.0, scale)
+
+
+def test_determinant_is_numpys(native):
+    """Random matrices, n = 1 .. 8: numpy's det within 64 eps cond(A) relative (the same
+    sign * exp(sum log |u_ii|) of LU factors that round differently); 0 when singular."""
+    native.dense_determinant.restype = ctypes.c_double
+    rng = np.random.default_rng(5)
+    for n in range(1, 9):
+        for _ in range(50):
+            a = rng.normal(size=(n, n))
+            expected = np.linalg.det(a)
+            ours = native.dense_determinant(n, pointer(a.copy()))
+            assert abs(ours - expected) <= 64 * EPS * np.linalg.cond(a) * abs(expected)
+    assert native.dense_determinant(2, pointer(np.ones((2, 2)))) == 0.0
