@@ -30,6 +30,7 @@ typedef struct {
     enum Causality causality;
     double start, minimum, maximum;  /* the range: -inf / inf where the XML has none */
     const char *unit;
+    int integer;  /* an FMI Integer (a parameter's count or choice), its value held as a double */
 } Variable;
 
 typedef struct Block Block;

@@ -150,7 +150,10 @@ static int check_parameters(Instance *instance) {
         if (v->causality != PARAMETER) continue;
         if (!isfinite(value) || value < v->minimum || value > v->maximum) {
             char text[64];
-            block_repr(value, text, sizeof text);
+            if (v->integer)  /* Python's int: no ".0" */
+                snprintf(text, sizeof text, "%.0f", value);
+            else
+                block_repr(value, text, sizeof text);
             block_invalid(block, "parameter %s = %s is out of range: allowed [%g, %g]%s%s",
                           v->name, text, v->minimum, v->maximum, v->unit[0] ? " " : "",
                           v->unit);
@@ -306,61 +309,87 @@ fmi2Status fmi2Reset(fmi2Component c) {
 }
 
 /* ------------------------------------------------------------------ values */
-static int position(fmi2ValueReference reference) {
+/* The position of the variable ``reference`` of the type (Integer or Real); -1 if none. */
+static int position(fmi2ValueReference reference, int integer) {
     for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++)
-        if (MODEL_VARIABLES[i].reference == reference) return (int)i;
+        if (MODEL_VARIABLES[i].reference == reference && MODEL_VARIABLES[i].integer == integer)
+            return (int)i;
     return -1;
 }
 
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                       fmi2Real value[]) {
-    Instance *instance = c;
-    if (instance->stale && instance->mode != INSTANTIATED && instance->error[0] == '\0' &&
-            refresh(instance) != 0)
-        return hook_failed(instance, "fmi2GetReal");
+/* fmi2GetReal and fmi2GetInteger: the values, the real outputs brought up to date. */
+static fmi2Status get_values(Instance *instance, const fmi2ValueReference vr[], size_t n,
+                             int integer, double *real, fmi2Integer *whole) {
+    const char *call = integer ? "fmi2GetInteger" : "fmi2GetReal";
+    if (!integer && instance->stale && instance->mode != INSTANTIATED &&
+            instance->error[0] == '\0' && refresh(instance) != 0)
+        return hook_failed(instance, call);
     for (size_t k = 0; k < n; k++) {
-        int i = position(vr[k]);
+        int i = position(vr[k], integer);
+        double v = i < 0 ? 0.0 : instance->block.values[i];
+        if (integer) whole[k] = (fmi2Integer)v; else real[k] = v;
         if (i < 0) {
             char reason[128];
-            snprintf(reason, sizeof reason, "value reference(s) [%u] are not Real variables "
-                     "of this FMU", vr[k]);
-            value[k] = 0.0;
-            return refuse(instance, "fmi2GetReal", reason);
+            snprintf(reason, sizeof reason, "value reference(s) [%u] are not %s variables "
+                     "of this FMU", vr[k], integer ? "Integer" : "Real");
+            return refuse(instance, call, reason);
         }
-        value[k] = instance->block.values[i];
     }
     return fmi2OK;
 }
 
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
-                       const fmi2Real value[]) {
-    Instance *instance = c;
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                       fmi2Real value[]) {
+    return get_values(c, vr, n, 0, value, NULL);
+}
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          fmi2Integer value[]) {
+    return get_values(c, vr, n, 1, NULL, value);
+}
+
+/* fmi2SetReal and fmi2SetInteger: parameters before initialisation, inputs until
+ * terminate. */
+static fmi2Status set_values(Instance *instance, const fmi2ValueReference vr[], size_t n,
+                             int integer, const double *real, const fmi2Integer *whole) {
+    const char *call = integer ? "fmi2SetInteger" : "fmi2SetReal";
     if (instance->mode == TERMINATED)
-        return refuse(instance, "fmi2SetReal", "not allowed after terminate; a value can be "
-                      "set only before terminate");
+        return refuse(instance, call, "not allowed after terminate; a value can be set only "
+                      "before terminate");
     for (size_t k = 0; k < n; k++) {
-        int i = position(vr[k]);
+        int i = position(vr[k], integer);
         char reason[160];
         if (i < 0 || MODEL_VARIABLES[i].causality == OUTPUT) {
-            snprintf(reason, sizeof reason, "value reference %u is no Real parameter or input "
-                     "of this FMU", vr[k]);
-            return refuse(instance, "fmi2SetReal", reason);
+            snprintf(reason, sizeof reason, "value reference %u is no %s parameter or input "
+                     "of this FMU", vr[k], integer ? "Integer" : "Real");
+            return refuse(instance, call, reason);
         }
         if (MODEL_VARIABLES[i].causality == PARAMETER && instance->mode == STEPPING) {
             snprintf(reason, sizeof reason, "parameter %s is fixed: it cannot change after "
                      "initialisation", MODEL_VARIABLES[i].name);
-            char call[160];
-            snprintf(call, sizeof call, "fmi2Set(%s)", MODEL_VARIABLES[i].name);
-            return refuse(instance, call, reason);
+            char fixed[160];
+            snprintf(fixed, sizeof fixed, "fmi2Set(%s)", MODEL_VARIABLES[i].name);
+            return refuse(instance, fixed, reason);
         }
-        instance->block.values[i] = value[k];
+        instance->block.values[i] = integer ? (double)whole[k] : real[k];
         if (MODEL_VARIABLES[i].causality == PARAMETER) instance->built = 0;
         instance->stale = 1;
     }
     return fmi2OK;
 }
 
-/* This FMU has only Real variables: every other accessor refuses its references. */
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                       const fmi2Real value[]) {
+    return set_values(c, vr, n, 0, value, NULL);
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                          const fmi2Integer value[]) {
+    return set_values(c, vr, n, 1, NULL, value);
+}
+
+/* This FMU has only Real and Integer variables: every other accessor refuses its
+ * references. */
 #define NO_VARIABLES_OF(TYPE, CTYPE)                                                       \
     fmi2Status fmi2Get##TYPE(fmi2Component c, const fmi2ValueReference vr[], size_t n,    \
                              CTYPE value[]) {                                             \
@@ -380,7 +409,6 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                  "input of this FMU", vr[0]);                                             \
         return refuse(c, "fmi2Set" #TYPE, reason);                                        \
     }
-NO_VARIABLES_OF(Integer, fmi2Integer)
 NO_VARIABLES_OF(Boolean, fmi2Boolean)
 NO_VARIABLES_OF(String, fmi2String)
 
