@@ -168,14 +168,19 @@ static int evaluate(Instance *instance) {
     Block *block = &instance->block;
     double saved[MODEL_VARIABLE_COUNT];
     memcpy(saved, block->values, sizeof saved);
-    int status = MODEL.compute_outputs(block);
+    int status = MODEL.compute_outputs(block), bad = -1, more = 0;
     for (size_t i = 0; status == 0 && i < block->count; i++)
         if (block->variables[i].causality == OUTPUT && !isfinite(block->values[i])) {
-            char context[1024];
-            block_context(block, context, sizeof context);
-            status = block_invalid(block, "output %s = %g is not finite (%s)",
-                                   block->variables[i].name, block->values[i], context);
+            if (bad < 0) bad = (int)i; else more++;
         }
+    if (bad >= 0) {  /* as Python writes it: "nan", never "-nan"; the others counted */
+        char value[16], others[48] = "", context[1024];
+        block_repr(block->values[bad], value, sizeof value);
+        if (more > 0) snprintf(others, sizeof others, " (and %d more)", more);
+        block_context(block, context, sizeof context);
+        status = block_invalid(block, "output %s = %s is not finite%s (%s)",
+                               block->variables[bad].name, value, others, context);
+    }
     if (status != 0) {
         for (size_t i = 0; i < block->count; i++)
             if (block->variables[i].causality == OUTPUT) block->values[i] = saved[i];
