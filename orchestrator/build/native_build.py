@@ -42,6 +42,9 @@ COMPONENTS_NATIVE_DIR = FMUS_DIR.parent / "components" / "native"
 #: components/native, without the extension).
 NATIVE = {
     "CompliantSurface": ("compliant_surface_fmu", ["compliant_surface"]),
+    "FlexibleLinkPlant": ("flexible_link_plant_fmu", [
+        "flexible_link", "dense", "bracketed_root", "gauss_legendre", "null_vector",
+        "symmetric_eigen", "matrix_exponential"]),
 }
 RUNTIME = ("fmi2_block.c", "block.h")
 PLATFORM = "linux64"

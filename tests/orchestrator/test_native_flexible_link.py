@@ -1,10 +1,11 @@
 """The native FlexibleLinkPlant (issue 17): components/native/flexible_link.c, the C twin
 of components/flexible_link, against the Python model (the modes, the matrices, the
-exact discretisation)."""
+exact discretisation), and its FMU against the pythonfmu build."""
 from __future__ import annotations
 
 import ctypes
 import dataclasses
+import math
 import subprocess
 from pathlib import Path
 
@@ -13,6 +14,14 @@ import pytest
 
 from components.flexible_link import FlexibleLink, FlexibleLinkParameters
 from orchestrator.build.host_loader import compiler
+from orchestrator.build.native_build import NATIVE
+from orchestrator.core.binding import open_instance
+from orchestrator.core.errors import SimulationError
+from orchestrator.core.fmu_interface import FmuInterface
+from orchestrator.core.master import Master
+from orchestrator.scenarios import get
+
+from native_support import logged_errors
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 NATIVE_DIR = Path(__file__).resolve().parents[2] / "components" / "native"
@@ -45,8 +54,7 @@ class Link(ctypes.Structure):
 def native_link(tmp_path_factory):
     """The model files of the FMU as one library (ctypes)."""
     library = tmp_path_factory.mktemp("flexible_link") / "flexible_link.so"
-    models = ["flexible_link", "dense", "bracketed_root", "gauss_legendre", "null_vector",
-              "symmetric_eigen", "matrix_exponential"]
+    models = NATIVE["FlexibleLinkPlant"][1]
     subprocess.run([compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra",
                     "-Werror", "-D_POSIX_C_SOURCE=200809L", "-o", str(library)]
                    + [str(NATIVE_DIR / f"{name}.c") for name in models] + ["-lm"], check=True)
@@ -128,3 +136,150 @@ def test_the_exact_discretisation_is_the_pythons(native_link, changes, h):
     assert native_link.flexible_link_discretize(ctypes.byref(link), D(h)) == 0
     assert relative(link.matrix("ad", S, S), Ad) <= 1e-12
     assert relative(link.matrix("bd", S), Bd) <= 1e-12
+
+
+# ---------------------------------------------------------------------- the FMU
+OUTPUT_NAMES = ["theta", "theta_dot", "v_a", "y", "v_e", "energy"]
+
+
+def run_plant(path: Path, parameters: dict, torques, step: float = 1e-3):
+    """Every output after each step of an instance of ``path`` (``parameters`` set by
+    their types: ``modes`` is an Integer), the torque set before each; and what it logged
+    with status Error. A failed step ends the run (the rows until then)."""
+    instance = open_instance("plant", FmuInterface.read(path))
+    rows = []
+    try:
+        instance.instantiate(0.0, None)
+        reals = {n: v for n, v in parameters.items() if n != "modes"}
+        if reals:
+            transfer = instance.transfer(list(reals))
+            transfer.values[:] = list(reals.values())
+            instance.set_reals(transfer)
+        if "modes" in parameters:  # raw, unchecked: the FMU's own check is under test
+            reference = instance.interface.ports["modes"].value_reference
+            instance._fmu.setInteger([reference], [parameters["modes"]])
+        instance.enter_initialization_mode()
+        instance.exit_initialization_mode()
+        u, y = instance.transfer(["tau"]), instance.transfer(OUTPUT_NAMES)
+        for k, tau in enumerate(torques):
+            u.values[:] = [tau]
+            instance.set_reals(u)
+            instance.do_step(k * step, step)
+            rows.append(instance.get_reals(y).copy())
+    except SimulationError:
+        pass
+    finally:
+        instance.close()
+    return np.array(rows), [text for status, _, text in instance.messages if status >= 3]
+
+
+def assert_close(native, python, tolerance=1e-12):
+    """Every column within ``tolerance`` of its largest magnitude over the run."""
+    scale = np.abs(python).max(axis=0)
+    assert (np.abs(native - python) <= tolerance * scale).all(), \
+        (np.abs(native - python) / np.where(scale > 0, scale, 1.0)).max(axis=0)
+
+
+def torque_sequence(steps: int, seed: int = 17) -> np.ndarray:
+    """A sine, a pulse and noise: the hub accelerates both ways, the modes ring."""
+    t = np.arange(steps) * 1e-3
+    noise = np.random.default_rng(seed).normal(scale=0.05, size=steps)
+    return 0.3 * np.sin(7.0 * t) + np.where((t > 0.5) & (t < 1.0), 0.5, 0.0) + noise
+
+
+@pytest.mark.parametrize("parameters", [
+    {}, {"Je": 0.0027, "modes": 5, "zeta": 0.03, "hub_damping": 0.02}])
+def test_the_fmu_gives_the_pythonfmu_builds_numbers(native_builds, parameters):
+    """2000 steps of 1 ms: every output within 1e-12 of its largest magnitude over the run
+    and within 1e-9 relative wherever it is above 1e-6 of that (measured: 2e-13 and
+    6e-11; the differences of A_d, 1e-14, accumulate over the steps, most in the hub
+    rate, the rigid rotation integrating them)."""
+    torques = torque_sequence(2000)
+    (python, python_errors), (native, native_errors) = (
+        run_plant(path, parameters, torques) for path in native_builds["FlexibleLinkPlant"])
+    assert python.shape == native.shape == (2000, 6) and not python_errors + native_errors
+    theta, theta_dot, y = python[:, 0], python[:, 1], python[:, 3]
+    L = 1.1938
+    assert theta_dot.min() < 0 < theta_dot.max() and y.min() < 0 < y.max()
+    assert np.abs(y - L * theta).max() > 0.05 * np.abs(y).max()  # the modes deflect the tip
+    assert_close(native, python)
+    scale = np.abs(python).max(axis=0)
+    large = np.abs(python) > 1e-6 * scale
+    assert (np.abs(native - python)[large] <= 1e-9 * np.abs(python)[large]).all()
+
+
+BAD_PARAMETERS = [
+    {"EI": 0.0}, {"rhoA": 0.0}, {"L": -0.0}, {"Ih": 0.0, "Je": 0.5},  # > 0 (the model's)
+    {"EI": -1.0}, {"zeta": 1.0}, {"max_tip": -2.5}, {"Me": float("inf")},  # the FMU's ranges
+    {"hub_damping": float("nan")}, {"modes": 7}, {"modes": 0}, {"modes": 2, "L": 0.0}]
+
+
+@pytest.mark.parametrize("values", BAD_PARAMETERS)
+def test_bad_parameters_get_the_pythonfmu_builds_message(native_builds, values):
+    if "modes" in values:
+        python, native = (run_plant(path, values, [])[1]
+                          for path in native_builds["FlexibleLinkPlant"])
+    else:
+        python, native = (logged_errors(path, values)
+                          for path in native_builds["FlexibleLinkPlant"])
+    assert python and native == python
+
+
+@pytest.mark.parametrize("torques, parameters", [
+    ([0.1] * 100 + [float("nan")], {}),                   # input tau not finite
+    (np.full(400, 2.0), {"max_tip": 0.05}),               # the tip beyond max_tip
+    (np.full(50, 1e300), {"max_tip": 1e308})])            # the energy not finite
+def test_a_failed_step_is_the_pythonfmu_builds(native_builds, torques, parameters):
+    """The same step fails with the same message (and the outputs before it agree)."""
+    (python, python_errors), (native, native_errors) = (
+        run_plant(path, parameters, torques) for path in native_builds["FlexibleLinkPlant"])
+    assert len(python) == len(native) < len(torques) and python_errors
+    assert native_errors == python_errors, native_errors
+    assert native_errors[0].startswith(f"plant: fmi2DoStep at t = {len(python) / 1e3:.9g} s: ")
+    if len(python):
+        assert_close(native, python)
+
+
+def flexlink_pc(plant=None, stop=None):
+    """A run of flexlink-pc (the plant swapped for ``plant`` if given, stopped early at
+    ``stop`` if given)."""
+    system = get("flexlink-pc").system()
+    if stop is not None:
+        system.stop = stop
+    if plant is not None:
+        system.replace("plant", str(plant))
+    return Master(system.resolve()).run()
+
+
+def test_flexlink_pc_with_the_native_plant_is_the_python_run(native_builds):
+    """The first 2 s of flexlink-pc (the PD, the two-port and the source in Python):
+    every recorded column within 1e-9 of its largest magnitude (measured: 2.3e-10 in the
+    applied torque f_right, 1.4e-11 in the hub rate, 1.7e-13 in the tip position). The
+    loop amplifies a difference at about 2.5 1/s (the noncollocated PD is unstable, its
+    passivity controllers switch on the observed energy): see the slow test below."""
+    python, native = (flexlink_pc(path, stop=2.0) for path in native_builds["FlexibleLinkPlant"])
+    assert python.names == native.names and len(python.time) == 2001
+    scale = np.abs(python.data).max(axis=0)
+    assert (np.abs(native.data - python.data) <= 1e-9 * scale).all()
+    assert (python["twoport.alpha_right"] > 0).any()  # the PCs act within the window
+
+
+@pytest.mark.slow
+def test_flexlink_pc_leaves_the_python_run_as_the_python_run_leaves_itself(native_builds):
+    """The whole 20 s: the native run leaves the Python run (1e-9 of a column's largest
+    magnitude after 4 s, 1e-3 after 11 s), and so does the Python run with EI two ulps
+    larger (4e-16 relative): after 20 s it differs by up to 1.3 times a column's largest
+    magnitude (the PC's alpha), by at most 5 times less than the native run on every
+    column (measured: 1.9). The scenario amplifies any rounding difference (at about
+    2.5 1/s): no twin that rounds differently can stay within 1e-9 over the whole run."""
+    python_build, native_build = native_builds["FlexibleLinkPlant"]
+    python, native = flexlink_pc(python_build), flexlink_pc(native_build)
+    system = get("flexlink-pc").system(EI=math.nextafter(math.nextafter(11.85, 20.0), 20.0))
+    system.replace("plant", str(python_build))
+    perturbed = Master(system.resolve()).run()
+    scale = np.abs(python.data).max(axis=0)
+    scale[scale == 0.0] = 1.0
+    ours, itself = (np.abs(run.data - python.data).max(axis=0) / scale
+                    for run in (native, perturbed))
+    assert itself.max() > 1.0 and ours.max() > 1e-3
+    assert (ours <= 5.0 * itself).all(), ours / np.where(itself > 0, itself, 1.0)
