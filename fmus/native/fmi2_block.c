@@ -336,7 +336,7 @@ static fmi2Status get_values(Instance *instance, const fmi2ValueReference vr[], 
         if (i < 0) {
             char reason[128];
             snprintf(reason, sizeof reason, "value reference(s) [%u] are not %s variables "
-                     "of this FMU", vr[k], integer ? "Integer" : "Real");
+                     "of this FMU", vr[k], integer ? "Integer" : "real");
             return refuse(instance, call, reason);
         }
     }
@@ -366,7 +366,7 @@ static fmi2Status set_values(Instance *instance, const fmi2ValueReference vr[], 
         char reason[160];
         if (i < 0 || MODEL_VARIABLES[i].causality == OUTPUT) {
             snprintf(reason, sizeof reason, "value reference %u is no %s parameter or input "
-                     "of this FMU", vr[k], integer ? "Integer" : "Real");
+                     "of this FMU", vr[k], integer ? "Integer" : "real");
             return refuse(instance, call, reason);
         }
         if (MODEL_VARIABLES[i].causality == PARAMETER && instance->mode == STEPPING) {
