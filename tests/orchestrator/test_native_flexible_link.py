@@ -3,12 +3,14 @@ of components/flexible_link, against the Python model (the modes, the matrices, 
 exact discretisation), and its FMU against the pythonfmu build."""
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import dataclasses
 import math
 import subprocess
 from pathlib import Path
 
+import fmpy
 import numpy as np
 import pytest
 
@@ -283,3 +285,56 @@ def test_flexlink_pc_leaves_the_python_run_as_the_python_run_leaves_itself(nativ
                     for run in (native, perturbed))
     assert itself.max() > 1.0 and ours.max() > 1e-3
     assert (ours <= 5.0 * itself).all(), ours / np.where(itself > 0, itself, 1.0)
+
+
+def test_flexlink_nopc_with_the_native_plant_diverges_as_the_python_run(native_builds):
+    """The unstable loop without PC: the native plant stops the run in the same step with
+    the same message (the tip beyond max_tip after 1.1 s), every recorded column within
+    1e-12 of its largest magnitude until then (measured: 8e-13; the growing mode carries
+    the difference along with the signal)."""
+    runs = {}
+    for label, path in zip(("python", "native"), native_builds["FlexibleLinkPlant"]):
+        system = get("flexlink-nopc").system()
+        system.replace("plant", str(path))
+        with pytest.raises(SimulationError) as failure:
+            Master(system.resolve()).run()
+        runs[label] = failure.value
+    python, native = runs["python"], runs["native"]
+    assert native.component == python.component == "plant"
+    assert str(native) == str(python) and "diverged" in str(python)
+    assert python.results.names == native.results.names
+    assert len(python.results.time) == len(native.results.time) > 1000
+    assert_close(native.results.data, python.results.data)
+
+
+def test_the_integer_and_real_accessors_refuse_as_the_pythonfmu_build(native_builds, tmp_path):
+    """modes is an FMI Integer: set and read back as one before initialisation, fixed
+    after it; each accessor refuses the other type's references; the same log lines."""
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import FMU2Slave
+
+    from native_support import own_callbacks
+
+    logs = []
+    for k, path in enumerate(native_builds["FlexibleLinkPlant"]):
+        description = fmpy.read_model_description(str(path))
+        reference = {v.name: v.valueReference for v in description.modelVariables}
+        errors = []
+        fmu = FMU2Slave(guid=description.guid, instanceName="plant",
+                        unzipDirectory=fmpy.extract(str(path), str(tmp_path / str(k))),
+                        modelIdentifier=description.coSimulation.modelIdentifier)
+        fmu.instantiate(callbacks=own_callbacks(errors), loggingOn=True)
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.setInteger([reference["modes"]], [4])
+        assert fmu.getInteger([reference["modes"]]) == [4]
+        for call, arguments in [(fmu.getInteger, ([reference["EI"]],)),
+                                (fmu.setInteger, ([reference["tau"]], [1])),
+                                (fmu.getReal, ([reference["modes"]],)),
+                                (fmu.setReal, ([reference["modes"]], [2.0]))]:
+            with contextlib.suppress(FMICallException):  # the native build returns Error
+                call(*arguments)
+        fmu.freeInstance()
+        logs.append(errors)
+    python, native = logs
+    assert len(python) == 4 and native == python
