@@ -66,15 +66,15 @@ def test_bracketed_root_refuses_a_bracket_without_a_sign_change(native):
 
 @pytest.mark.parametrize("n", [1, 2, 5, 20, 96])
 def test_gauss_legendre_is_numpys_leggauss(native, n):
-    """The nodes within an ulp, the weights within 32 eps of numpy's (absolute: they sum
-    to 2; near the ends a weight's relative error is up to 1e-12 in both, the derivative
-    of the weight at a rounded node being large there), and the rule exact for the
-    polynomials of degree 2 n - 1."""
+    """The nodes within an ulp, the weights within 16 eps of numpy's (absolute: they sum
+    to 2; measured: 9 eps; numpy takes P_n' at its eigenvalue estimate of a node, before
+    its Newton step, and near the ends that moves a weight by up to 1e-12 relative), and
+    the rule exact for even powers up to x^20 (within 2n - 1)."""
     nodes, weights = np.zeros(n), np.zeros(n)
     native.gauss_legendre(n, pointer(nodes), pointer(weights))
     expected_nodes, expected_weights = np.polynomial.legendre.leggauss(n)
     assert np.abs(nodes - expected_nodes).max() <= 2 * EPS
-    assert np.abs(weights - expected_weights).max() <= 32 * EPS
+    assert np.abs(weights - expected_weights).max() <= 16 * EPS
     degree = 2 * min(n - 1, 10)
     assert abs(weights @ nodes ** degree - 2.0 / (degree + 1)) <= 64 * EPS  # numpy: 26 eps
 
