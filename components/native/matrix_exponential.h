@@ -9,7 +9,7 @@
 #ifndef MCOSIM_MATRIX_EXPONENTIAL_H
 #define MCOSIM_MATRIX_EXPONENTIAL_H
 
-#define MATRIX_EXPONENTIAL_MAX 32
+#define MATRIX_EXPONENTIAL_MAX 16
 
 /* e = exp(a), both n x n row-major, 1 <= n <= MATRIX_EXPONENTIAL_MAX; the degree and
  * squarings used in *degree, *squarings (if not NULL). Returns 0, or -1 for n out of
