@@ -99,8 +99,8 @@ def test_the_modes_are_the_pythons(native_link, changes):
 @pytest.mark.parametrize("changes", CASES)
 def test_the_matrices_are_the_pythons(native_link, changes):
     """M, K, C of (9), (11) and the state space (12), each within 1e-13 of its largest
-    entry (measured: at most 4e-14, in A where M^-1 K amplifies the quadrature's
-    rounding)."""
+    entry (measured: at most 2e-14, in B = M^-1 e_0; the quadrature and the mode shapes
+    round differently)."""
     python, link = both(native_link, **changes)
     N, S = python.n_coordinates, python.n_states
     A, B, C, _ = python.state_space()
@@ -119,10 +119,9 @@ def test_the_matrices_are_the_pythons(native_link, changes):
 def test_the_exact_discretisation_is_the_pythons(native_link, changes, h):
     """matrix_exponential.c on the Python's own [[A, B], [0, 0]] h: scipy.linalg.expm's
     result within 2e-14 of its largest entry (measured: at most 9e-15, with the same Pade
-    degree and squarings). The C model's A_d, B_d within 1e-12 (measured: at most
-    2.6e-13): the differences of A (4e-14, the quadrature and the mode shapes rounded
-    differently, amplified by M^-1 K) carried through the exponential, whose condition
-    grows with ||A h|| (up to 3.5e4 here, the 6th mode at h = 20 ms)."""
+    degree and squarings). The C model's A_d, B_d within 3e-13 (measured: at most
+    7e-14): the differences of A (up to 2e-14) carried through the exponential, whose
+    condition grows with ||A h|| (up to 3.5e4 here, the 6th mode at h = 20 ms)."""
     python, link = both(native_link, **changes)
     S = python.n_states
     A, B, _, _ = python.state_space()
@@ -136,8 +135,8 @@ def test_the_exact_discretisation_is_the_pythons(native_link, changes, h):
     assert relative(exponential[:S, :S], Ad) <= 2e-14
     assert relative(exponential[:S, S], Bd) <= 2e-14
     assert native_link.flexible_link_discretize(ctypes.byref(link), D(h)) == 0
-    assert relative(link.matrix("ad", S, S), Ad) <= 1e-12
-    assert relative(link.matrix("bd", S), Bd) <= 1e-12
+    assert relative(link.matrix("ad", S, S), Ad) <= 3e-13
+    assert relative(link.matrix("bd", S), Bd) <= 3e-13
 
 
 # ---------------------------------------------------------------------- the FMU
@@ -193,9 +192,9 @@ def torque_sequence(steps: int, seed: int = 17) -> np.ndarray:
     {}, {"Je": 0.0027, "modes": 5, "zeta": 0.03, "hub_damping": 0.02}])
 def test_the_fmu_gives_the_pythonfmu_builds_numbers(native_builds, parameters):
     """2000 steps of 1 ms: every output within 1e-12 of its largest magnitude over the run
-    and within 1e-9 relative wherever it is above 1e-6 of that (measured: 2e-13 and
-    6e-11; the differences of A_d, 1e-14, accumulate over the steps, most in the hub
-    rate, the rigid rotation integrating them)."""
+    and within 1e-9 relative wherever it is above 1e-6 of that (measured: 1.3e-13, and
+    4e-10 near a zero crossing, 3e-12 where above 1 % of it; the differences of A_d, a
+    few 1e-15, accumulate over the steps, the rigid rotation integrating them)."""
     torques = torque_sequence(2000)
     (python, python_errors), (native, native_errors) = (
         run_plant(path, parameters, torques) for path in native_builds["FlexibleLinkPlant"])
@@ -255,8 +254,8 @@ def flexlink_pc(plant=None, stop=None):
 
 def test_flexlink_pc_with_the_native_plant_is_the_python_run(native_builds):
     """The first 2 s of flexlink-pc (the PD, the two-port and the source in Python):
-    every recorded column within 1e-9 of its largest magnitude (measured: 2.3e-10 in the
-    applied torque f_right, 1.4e-11 in the hub rate, 1.7e-13 in the tip position). The
+    every recorded column within 1e-9 of its largest magnitude (measured: 2.8e-11 in the
+    applied torque f_right, 1.8e-12 in the hub rate, 2e-14 in the tip position). The
     loop amplifies a difference at about 2.5 1/s (the noncollocated PD is unstable, its
     passivity controllers switch on the observed energy): see the slow test below."""
     python, native = (flexlink_pc(path, stop=2.0) for path in native_builds["FlexibleLinkPlant"])
@@ -268,12 +267,13 @@ def test_flexlink_pc_with_the_native_plant_is_the_python_run(native_builds):
 
 @pytest.mark.slow
 def test_flexlink_pc_leaves_the_python_run_as_the_python_run_leaves_itself(native_builds):
-    """The whole 20 s: the native run leaves the Python run (1e-9 of a column's largest
-    magnitude after 4 s, 1e-3 after 11 s), and so does the Python run with EI two ulps
-    larger (4e-16 relative): after 20 s it differs by up to 1.3 times a column's largest
-    magnitude (the PC's alpha), by at most 5 times less than the native run on every
-    column (measured: 1.9). The scenario amplifies any rounding difference (at about
-    2.5 1/s): no twin that rounds differently can stay within 1e-9 over the whole run."""
+    """The whole 20 s: the Python run with EI two ulps larger (4e-16 relative) leaves the
+    Python run by 1e-9 of a column's largest magnitude after 4.7 s and by more than that
+    magnitude at the end (the PC's alpha); the native run leaves it no sooner than 3/4
+    of that time (measured: after 4.1 s) and ends as far off. The scenario amplifies any
+    rounding difference (at about 2.5 1/s: the noncollocated PD is unstable, the PCs
+    switch on the observed energy): no twin that rounds differently can stay within
+    1e-9 over the whole run."""
     python_build, native_build = native_builds["FlexibleLinkPlant"]
     python, native = flexlink_pc(python_build), flexlink_pc(native_build)
     system = get("flexlink-pc").system(EI=math.nextafter(math.nextafter(11.85, 20.0), 20.0))
@@ -281,16 +281,17 @@ def test_flexlink_pc_leaves_the_python_run_as_the_python_run_leaves_itself(nativ
     perturbed = Master(system.resolve()).run()
     scale = np.abs(python.data).max(axis=0)
     scale[scale == 0.0] = 1.0
-    ours, itself = (np.abs(run.data - python.data).max(axis=0) / scale
+    ours, itself = ((np.abs(run.data - python.data) / scale).max(axis=1)
                     for run in (native, perturbed))
+    leaves_ours, leaves_itself = (np.flatnonzero(d > 1e-9)[0] for d in (ours, itself))
+    assert 1000 < leaves_itself and leaves_ours >= 0.75 * leaves_itself
     assert itself.max() > 1.0 and ours.max() > 1e-3
-    assert (ours <= 5.0 * itself).all(), ours / np.where(itself > 0, itself, 1.0)
 
 
 def test_flexlink_nopc_with_the_native_plant_diverges_as_the_python_run(native_builds):
     """The unstable loop without PC: the native plant stops the run in the same step with
     the same message (the tip beyond max_tip after 1.1 s), every recorded column within
-    1e-12 of its largest magnitude until then (measured: 8e-13; the growing mode carries
+    1e-12 of its largest magnitude until then (measured: 2.1e-13; the growing mode carries
     the difference along with the signal)."""
     runs = {}
     for label, path in zip(("python", "native"), native_builds["FlexibleLinkPlant"]):
