@@ -31,15 +31,13 @@ static double series(const double *c, int count, double x) {
     return c0 + c1 * x;
 }
 
-/* numpy's pairwise sum of a double array (eight partial sums up to 128 terms). */
+/* numpy's pairwise sum of n <= 128 doubles (in one block: eight partial sums). */
 static double pairwise_sum(const double *a, int n) {
     if (n < 8) {
         double s = 0.0;
         for (int i = 0; i < n; i++) s += a[i];
         return s;
     }
-    if (n > 128) return pairwise_sum(a, n / 2 - (n / 2) % 8) +
-                        pairwise_sum(a + n / 2 - (n / 2) % 8, n - (n / 2 - (n / 2) % 8));
     double r[8];
     int i;
     for (int j = 0; j < 8; j++) r[j] = a[j];
