@@ -339,3 +339,56 @@ def test_the_integer_and_real_accessors_refuse_as_the_pythonfmu_build(native_bui
         logs.append(errors)
     python, native = logs
     assert len(python) == 4 and native == python
+
+
+def test_a_saved_state_restores_the_link_bit_for_bit(native_builds, tmp_path):
+    """The plant's state (the link's state vector, its discretisation, modes = 2) saved
+    after 300 steps: running on, restoring and rerunning gives the same outputs bit for
+    bit, in a second instance from the serialized state too; and the pythonfmu build's
+    outputs within 1e-12 of their largest."""
+    from fmpy.fmi2 import FMU2Slave
+
+    from native_support import own_callbacks
+
+    native = native_builds["FlexibleLinkPlant"][1]
+    description = fmpy.read_model_description(str(native))
+    directory = fmpy.extract(str(native), str(tmp_path / "unzipped"))
+    reference = {v.name: v.valueReference for v in description.modelVariables}
+    outputs = [reference[n] for n in OUTPUT_NAMES]
+    torques = torque_sequence(600)
+
+    def started():
+        fmu = FMU2Slave(guid=description.guid, unzipDirectory=directory, instanceName="s",
+                        modelIdentifier=description.coSimulation.modelIdentifier)
+        fmu.instantiate(callbacks=own_callbacks([]))
+        return fmu
+
+    def run_on(fmu, start, steps):
+        rows = []
+        for k in range(start, start + steps):
+            fmu.setReal([reference["tau"]], [torques[k]])
+            fmu.doStep(k * 1e-3, 1e-3)
+            rows.append(fmu.getReal(outputs))
+        return rows
+
+    fmu = started()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setInteger([reference["modes"]], [2])
+    fmu.exitInitializationMode()
+    before = run_on(fmu, 0, 300)
+    state = fmu.getFMUstate()
+    after = run_on(fmu, 300, 300)
+    fmu.setFMUstate(state)
+    assert run_on(fmu, 300, 300) == after
+    serialized = fmu.serializeFMUstate(state)
+    fmu.freeFMUstate(state)
+    fmu.terminate()
+    fmu.freeInstance()
+    other = started()
+    other.setFMUstate(other.deSerializeFMUstate(serialized))
+    assert run_on(other, 300, 300) == after
+    other.terminate()
+    other.freeInstance()
+    python, _ = run_plant(native_builds["FlexibleLinkPlant"][0], {"modes": 2}, torques)
+    assert_close(np.array(before + after), python)
