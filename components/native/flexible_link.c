@@ -68,8 +68,9 @@ static void payload_of(const FlexibleLinkParameters *p, Payload *payload) {
 }
 
 /* modes.py, find_eigenvalues: the sign changes of det B on the grid lambda = low + k
- * LAMBDA_STEP, chunk by chunk, each refined by Brent's method; the count smallest. */
-int flexible_link_eigenvalues(const FlexibleLinkParameters *p, int count, double *lambda) {
+ * LAMBDA_STEP, chunk by chunk, each refined by Brent's method; the count smallest into
+ * lambda. 0, or -1 if they are not found below lambda = 1e4. */
+static int eigenvalues(const FlexibleLinkParameters *p, int count, double *lambda) {
     Payload payload;
     payload_of(p, &payload);
     double roots[CHUNK + FLEXIBLE_LINK_MAX_MODES], low = LAMBDA_START;
@@ -89,9 +90,9 @@ int flexible_link_eigenvalues(const FlexibleLinkParameters *p, int count, double
             } else if (values[i + 1] != 0.0) {
                 double root;
                 if (bracketed_root(characteristic, &payload, grid[i], grid[i + 1], 1e-15,
-                                   4 * DBL_EPSILON, 200, &root) == -1)
-                    return -1;
-                roots[found++] = root;  /* scipy's brentq returns its last iterate too */
+                                   4 * DBL_EPSILON, 200, &root) != 0)
+                    return -1;  /* scipy's brentq raises (not converged) */
+                roots[found++] = root;
             }
         }
         low = grid[CHUNK];
@@ -113,7 +114,7 @@ static int cantilever_modes(FlexibleLink *link, const double *xi, const double *
     const FlexibleLinkParameters *p = &link->parameters;
     Payload payload;
     payload_of(p, &payload);
-    if (flexible_link_eigenvalues(p, p->modes, link->eigenvalues) != 0) return -1;
+    if (eigenvalues(p, p->modes, link->eigenvalues) != 0) return -1;
     for (int i = 0; i < p->modes; i++) {
         double lambda = link->eigenvalues[i], b[16], *a = link->coefficients[i];
         double tip_basis[4], slope_basis[4], at[4];

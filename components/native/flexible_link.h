@@ -42,11 +42,6 @@ typedef struct {
  * shape or a matrix that is not finite). */
 int flexible_link_make(FlexibleLink *link, const FlexibleLinkParameters *parameters);
 
-/* The clamped-free eigenvalues (CantileverModes.eigenvalues) of the parameters: count of
- * them into lambda; 0, or -1 if they are not found below lambda = 1e4. */
-int flexible_link_eigenvalues(const FlexibleLinkParameters *parameters, int count,
-                              double *lambda);
-
 /* FlexibleLink.discretize(h): A_d, B_d of expm([[A, B], [0, 0]] h), kept for the next
  * call with the same h. Returns 0, or -1 if the exponential fails. */
 int flexible_link_discretize(FlexibleLink *link, double h);
