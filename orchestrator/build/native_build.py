@@ -44,6 +44,9 @@ COMPONENTS_NATIVE_DIR = FMUS_DIR.parent / "components" / "native"
 #: components/native, without the extension).
 NATIVE = {
     "CompliantSurface": ("compliant_surface_fmu", ["compliant_surface"]),
+    "FlexibleLinkPlant": ("flexible_link_plant_fmu", [
+        "flexible_link", "dense", "bracketed_root", "gauss_legendre", "null_vector",
+        "symmetric_eigen", "matrix_exponential"]),
     "SineTrajectory": ("sine_trajectory_fmu", ["sine_trajectory", "virtual_energy", "dense"]),
     "LineTrajectory": ("line_trajectory_fmu", ["line_trajectory", "virtual_energy", "dense"]),
     "TipPDController": ("tip_pd_fmu", ["tip_pd"]),
