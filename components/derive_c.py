@@ -25,12 +25,20 @@ NATIVE_DIR = Path(__file__).with_name("native")
 
 
 class Function:
-    """One generated function: ``name``, ``arguments`` (``(argument name, joint symbols)``
-    pairs, in order), the sympy ``matrix`` and its ``doc`` (one line)."""
+    """One generated function: ``name``, ``arguments`` (``(argument name, symbols)``
+    pairs, in order), the sympy ``matrix`` and its ``doc`` (one line).
+
+    ``definitions``: ``(symbol, expression)`` pairs of the arguments, in order, that the
+    matrix is written in (e.g. ``s1 = sin(q1)``), each emitted when the matrix or a later
+    definition uses it; ``takes_parameters``: False for a function of its arguments alone
+    (no ``p``)."""
 
     def __init__(self, name: str, arguments: Sequence[Tuple[str, Sequence[sp.Symbol]]],
-                 matrix: sp.Matrix, doc: str):
+                 matrix: sp.Matrix, doc: str,
+                 definitions: Sequence[Tuple[sp.Symbol, sp.Expr]] = (),
+                 takes_parameters: bool = True):
         self.name, self.arguments, self.matrix, self.doc = name, tuple(arguments), matrix, doc
+        self.definitions, self.takes_parameters = tuple(definitions), takes_parameters
 
 
 def _comment(text: str) -> str:
@@ -46,20 +54,24 @@ def _body(prefix: str, function: Function, parameters: Sequence[sp.Symbol],
     used = set()
     for expr in [value for _, value in replacements] + list(reduced):
         used |= expr.free_symbols
+    definitions = []
+    for symbol, value in reversed(function.definitions):
+        if symbol in used:
+            definitions.insert(0, (symbol, value))
+            used |= value.free_symbols
+    arrays = list(function.arguments) + ([("p", parameters)] if function.takes_parameters
+                                         else [])
     signature = ", ".join([f"const double {argument}[{len(symbols)}]"
-                           for argument, symbols in function.arguments]
-                          + [f"const double p[{len(parameters)}]", f"double out[{len(entries)}]"])
+                           for argument, symbols in arrays] + [f"double out[{len(entries)}]"])
     prototype = f"void {prefix}_{function.name}({signature})"
     lines = [_comment(function.doc), prototype + " {"]
-    for argument, symbols in function.arguments:
+    for argument, symbols in arrays:
         taken = [(i, s) for i, s in enumerate(symbols) if s in used]
         lines.extend(f"    const double {s} = {argument}[{i}];" for i, s in taken)
         if not taken:
             lines.append(f"    (void){argument};")
-    taken = [(i, s) for i, s in enumerate(parameters) if s in used]
-    lines.extend(f"    const double {s} = p[{i}];" for i, s in taken)
-    if not taken:
-        lines.append("    (void)p;")
+    lines.extend(f"    const double {symbol} = {printer.doprint(value)};"
+                 for symbol, value in definitions)
     lines.extend(f"    const double {symbol} = {printer.doprint(value)};"
                  for symbol, value in replacements)
     lines.extend(f"    out[{i}] = {printer.doprint(entry)};" for i, entry in enumerate(reduced))
@@ -69,10 +81,11 @@ def _body(prefix: str, function: Function, parameters: Sequence[sp.Symbol],
 
 def generate_c(stem: str, prefix: str, script: str, title: str,
                functions: Sequence[Function], parameters: Sequence[sp.Symbol],
-               joints: int) -> Dict[Path, str]:
+               joints: int, sizes: bool = False) -> Dict[Path, str]:
     """``{path: text}`` of ``components/native/<stem>.c`` and ``.h``: the functions named
     ``<prefix>_<name>``, the parameter names in their order (``<prefix>_parameter_names``,
-    ``<PREFIX>_PARAMETER_COUNT``) and the number of joints (``<PREFIX>_JOINT_COUNT``).
+    ``<PREFIX>_PARAMETER_COUNT``) and the number of joints (``<PREFIX>_JOINT_COUNT``);
+    with ``sizes``, the number of entries each function writes (``<PREFIX>_<NAME>_SIZE``).
     ``script`` is the command that regenerates them, ``title`` a line on the model."""
     printer = C99CodePrinter()
     upper = prefix.upper()
@@ -85,6 +98,9 @@ def generate_c(stem: str, prefix: str, script: str, title: str,
     prototypes, definitions = [], []
     for function in functions:
         prototype, definition = _body(prefix, function, parameters, printer)
+        if sizes:
+            prototype = (f"#define {upper}_{function.name.upper()}_SIZE "
+                         f"{len(function.matrix)}\n{prototype}")
         prototypes.append(prototype)
         definitions.append(definition)
     names = ", ".join(f'"{s}"' for s in parameters)

@@ -1,8 +1,10 @@
 """Symbolic derivation of the 3-DOF anthropomorphic arm (development time only).
 
-Run ``python -m components.arm.derive_arm`` to rewrite ``arm_generated.py``;
-``tests/components/test_arm.py`` regenerates the text with :func:`generate` and checks
-that the committed file is current. The runtime (:mod:`components.arm.model`) imports only
+Run ``python -m components.arm.derive_arm`` to rewrite ``arm_generated.py`` and its C
+twin ``components/native/arm_generated.c`` / ``.h`` (the same expressions, the same
+lumped parameters, :mod:`components.derive_c`); ``tests/components/test_arm.py``
+regenerates the texts with :func:`generate_all` and checks that the committed files are
+current. The runtime (:mod:`components.arm.model`) imports only
 the generated plain-``math`` code; nothing on the per-step path imports sympy.
 
 Kinematics (standard Denavit-Hartenberg, zero shoulder offsets)::
@@ -55,6 +57,8 @@ from pathlib import Path
 
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
+
+from components.derive_c import Function, generate_c
 
 OUTPUT = Path(__file__).with_name("arm_generated.py")
 
@@ -314,9 +318,7 @@ def _constants_source(name, constants):
     return "\n".join(lines) + "\n"
 
 
-def _function_source(name, arguments, matrix, doc, kind):
-    parameters = {sp.Symbol(n, real=True) for n in PARAMETERS}
-    entries, constants = _lump(matrix, parameters)
+def _function_source(name, arguments, matrix, doc, kind, entries, constants):
     used = set().union(*(entry.free_symbols for entry in entries))
     lines = [f"def {name}({', '.join(arguments)}, k):",
              f'    """{doc}\n\n    ``k``: ``constants(p)[{name!r}]``."""']
@@ -355,13 +357,19 @@ def _function_source(name, arguments, matrix, doc, kind):
     return "\n".join(lines) + "\n", _constants_source(name, constants)
 
 
-def generate() -> str:
-    """Source text of ``arm_generated.py``."""
+def _lumped(derived):
+    """``{name: (entries, constants)}``: each function's matrix split by :func:`_lump`."""
+    parameters = {sp.Symbol(n, real=True) for n in PARAMETERS}
+    return {name: _lump(matrix, parameters) for name, (_, matrix, _, _) in derived.items()}
+
+
+def _python_source(derived, lumped) -> str:
     parts = [HEADER, "", f"PARAMETERS = {PARAMETERS!r}", f"R_3E = {R_3E!r}", ""]
     functions = []
     constant_sources = []
-    for name, (arguments, matrix, doc, kind) in derive().items():
-        function, constants = _function_source(name, arguments, matrix, doc, kind)
+    for name, (arguments, matrix, doc, kind) in derived.items():
+        function, constants = _function_source(name, arguments, matrix, doc, kind,
+                                               *lumped[name])
         functions.append(function)
         constant_sources.append((name, constants))
     for name, source in constant_sources:
@@ -378,9 +386,52 @@ def generate() -> str:
     return "\n".join(parts)
 
 
+def generate() -> str:
+    """Source text of ``arm_generated.py``."""
+    derived = derive()
+    return _python_source(derived, _lumped(derived))
+
+
+def _c_functions(derived, lumped):
+    """The C twins: ``k_<name>(p)``, the lumped parameters of ``_k_<name>``, and
+    ``<name>(q, ..., k)`` with the sines and cosines computed as the numpy code does."""
+    states = {name: sp.symbols(f"{name}1:4", real=True) for name in ("q", "qd", "qrd", "qrdd")}
+    q1, q2, q3 = states["q"]
+    q23 = sp.Symbol("q23", real=True)
+    t = {name: sp.Symbol(name, real=True) for name in TRIG}
+    definitions = [(q23, q2 + q3), (t["s1"], sp.sin(q1)), (t["c1"], sp.cos(q1)),
+                   (t["s2"], sp.sin(q2)), (t["c2"], sp.cos(q2)), (t["s23"], sp.sin(q23)),
+                   (t["c23"], sp.cos(q23))]
+    constants_of, models = [], []
+    for name, (arguments, _, doc, _) in derived.items():
+        entries, constants = lumped[name]
+        k = [sp.Symbol(f"k{j}", real=True) for j in range(len(constants))]
+        constants_of.append(Function(f"k_{name}", [], sp.Matrix(constants),
+                                     f"The lumped parameters k of arm_{name} (_k_{name})."))
+        models.append(Function(name, [(a, states[a]) for a in arguments] + [("k", k)],
+                               sp.Matrix(entries), doc.replace("``", ""), definitions,
+                               takes_parameters=False))
+    return constants_of + models
+
+
+def generate_all() -> dict:
+    """``{path: text}`` of ``arm_generated.py`` and of its C twin
+    ``components/native/arm_generated.c`` / ``.h`` (``arm_k_<name>(p, k)``, then
+    ``arm_<name>(q, ..., k, out)``, each matrix row by row)."""
+    derived = derive()
+    lumped = _lumped(derived)
+    return {OUTPUT: _python_source(derived, lumped),
+            **generate_c("arm_generated", "arm", "python -m components.arm.derive_arm",
+                         "Anthropomorphic-arm model functions (Siciliano and Villani 1996) "
+                         "from the sympy derivation.",
+                         _c_functions(derived, lumped),
+                         [sp.Symbol(name, real=True) for name in PARAMETERS], 3, sizes=True)}
+
+
 def main():
-    OUTPUT.write_text(generate())
-    print(f"wrote {OUTPUT}")
+    for path, text in generate_all().items():
+        path.write_text(text)
+        print(f"wrote {path}")
 
 
 if __name__ == "__main__":
