@@ -48,3 +48,13 @@ int checks_real_number(double value, const char *label, const char *unit, const 
              unit[0] ? " " : "", unit, must);
     return -1;
 }
+
+void checks_list(int n, const double *values, Repr repr, char *out, size_t size) {
+    size_t used = (size_t)snprintf(out, size, "[");
+    for (int i = 0; i < n && used < size; i++) {
+        char value[40];
+        repr(values[i], value, sizeof value);
+        used += (size_t)snprintf(out + used, size - used, "%s%s", i ? ", " : "", value);
+    }
+    if (used < size) snprintf(out + used, size - used, "]");
+}

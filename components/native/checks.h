@@ -26,4 +26,7 @@ void checks_shown(double number, Repr repr, char *out, size_t size);
 int checks_real_number(double value, const char *label, const char *unit, const Bounds *bounds,
                        Repr repr, char *error, size_t size);
 
+/* A Python list of floats as str() writes it: "[1.0, 0.5, -2.0]" (the values' repr). */
+void checks_list(int n, const double *values, Repr repr, char *out, size_t size);
+
 #endif

@@ -45,6 +45,10 @@ NATIVE = {
     "ClosedChainPlant": ("closed_chain_plant_fmu", ["closed_chain_mechanism", "constrained_dynamics",
                                                     "two_rpr_generated", "five_bar_generated",
                                                     "checks", "dense"]),
+    "AnthropomorphicArm": ("anthropomorphic_arm_fmu", ["arm_model", "arm_generated", "arm_payload",
+                                                       "arm_inverse_kinematics", "arm_integrator",
+                                                       "block_ports", "checks", "dense",
+                                                       "singular_values"]),
 }
 RUNTIME = ("fmi2_block.c", "block.h")
 PLATFORM = "linux64"
