@@ -49,6 +49,9 @@ NATIVE = {
                                                        "arm_inverse_kinematics", "arm_integrator",
                                                        "block_ports", "checks", "dense",
                                                        "singular_values"]),
+    "PassivityForceController": ("passivity_force_controller_fmu", [
+        "force_control", "arm_force_control", "arm_model", "arm_generated", "arm_payload",
+        "arm_inverse_kinematics", "block_ports", "checks", "dense", "singular_values"]),
 }
 RUNTIME = ("fmi2_block.c", "block.h")
 PLATFORM = "linux64"

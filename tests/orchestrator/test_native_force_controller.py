@@ -1,12 +1,10 @@
 """components/native/force_control.c against components/force_control.py: the native twin
 of the PassivityForceController's algorithm, sample by sample.
 
-The controller's arm (kinematics, dynamics, payload regressor) is sympy-generated Python
-(components/arm/arm_generated.py) with no C twin yet, so the C controller is given the
-Python arm's functions through its ForceControlArm (ctypes callbacks): what is compared
-is the controller's own algorithm, with the arm's numbers the same on both sides. The FMU
-(a native PassivityForceController) needs the arm's C twin and string parameters in the
-native runtime (payload_mode); see the report of branch native-forcectl.
+The C controller is given the Python arm's functions through its ForceControlArm (ctypes
+callbacks): what is compared is the controller's own algorithm, with the arm's numbers
+the same on both sides. The native FMU, on the arm's C twin (arm_force_control.c), is
+tested in test_native_passivity_force_controller.py.
 """
 from __future__ import annotations
 
