@@ -3,6 +3,7 @@
 #include <stdio.h>
 
 #include "arm_inverse_kinematics.h"
+#include "python_hypot.h"
 
 /* math.pi */
 static const double PI = 3.141592653589793;
@@ -19,7 +20,7 @@ int arm_inverse_kinematics(const ArmModel *arm, const double x[3], double max_co
     const double d1 = arm->p[0], a2 = arm->p[1], a3 = arm->p[2];
     char point[160];
     checks_list(3, x, repr, point, sizeof point);
-    double rho = hypot(px, py);
+    double rho = python_hypot(px, py);
     if (rho <= 1e-9 * (a2 + a3)) {
         snprintf(error, size, "x = %s m is on the joint-1 axis (shoulder singularity: q1 is "
                  "undefined)", point);
@@ -27,7 +28,7 @@ int arm_inverse_kinematics(const ArmModel *arm, const double x[3], double max_co
     }
     const double q1 = atan2(py, px);
     const double zs = pz - d1;
-    const double distance = hypot(rho, zs);
+    const double distance = python_hypot(rho, zs);
     const double cos3 = (distance * distance - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
     if (fabs(cos3) > 1.0 + 1e-12) {
         snprintf(error, size, "x = %s m is out of reach: its distance from the shoulder "

@@ -46,12 +46,13 @@ NATIVE = {
                                                     "two_rpr_generated", "five_bar_generated",
                                                     "checks", "dense"]),
     "AnthropomorphicArm": ("anthropomorphic_arm_fmu", ["arm_model", "arm_generated", "arm_payload",
-                                                       "arm_inverse_kinematics", "arm_integrator",
-                                                       "block_ports", "checks", "dense",
-                                                       "singular_values"]),
+                                                       "arm_inverse_kinematics", "python_hypot",
+                                                       "arm_integrator", "block_ports", "checks",
+                                                       "dense", "singular_values"]),
     "PassivityForceController": ("passivity_force_controller_fmu", [
         "force_control", "arm_force_control", "arm_model", "arm_generated", "arm_payload",
-        "arm_inverse_kinematics", "block_ports", "checks", "dense", "singular_values"]),
+        "arm_inverse_kinematics", "python_hypot", "block_ports", "checks", "dense",
+        "singular_values"]),
 }
 RUNTIME = ("fmi2_block.c", "block.h")
 PLATFORM = "linux64"

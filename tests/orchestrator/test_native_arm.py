@@ -13,14 +13,22 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from components.arm import (AnthropomorphicArm, ArmParameters, Payload, WorkspaceError,
-                            arm_generated)
+from components.arm import (
+    AnthropomorphicArm,
+    ArmParameters,
+    Payload,
+    WorkspaceError,
+    arm_generated,
+)
+from native_support import drive, instance_in_initialization, logged_errors
 from orchestrator.build.host_loader import compiler
+from orchestrator.core.errors import SimulationError
+from orchestrator.core.fmu_interface import FmuInterface
 
 NATIVE = Path(__file__).resolve().parents[2] / "components" / "native"
 #: The C files of the arm, compiled together for ctypes.
 SOURCES = ("arm_generated", "arm_model", "arm_payload", "arm_inverse_kinematics",
-           "arm_integrator", "checks", "dense", "singular_values")
+           "python_hypot", "arm_integrator", "checks", "dense", "singular_values")
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 FUNCTIONS = ("position", "jacobian", "jacobian_rate", "mass_matrix", "coriolis_matrix",
              "gravity", "payload_mass_matrix", "payload_coriolis_matrix", "payload_gravity",
@@ -154,10 +162,24 @@ def test_substep_limit_is_pythons(library, Dv, Ds):
     assert native == python if math.isinf(python) else abs(native - python) <= 1e-14 * python
 
 
+def test_python_hypot_is_math_hypot(library):
+    """components/native/python_hypot.c: math.hypot bit for bit, at random points over
+    magnitudes from subnormal to 1e300 (the C library's hypot differs from it in the last
+    bit at about 0.6 % of them), and at zeros, infinities and NaN."""
+    library.python_hypot.restype = ctypes.c_double
+    library.python_hypot.argtypes = [ctypes.c_double, ctypes.c_double]
+    rng = np.random.default_rng(3)
+    points = rng.uniform(-1.0, 1.0, (100000, 2)) * 10.0 ** rng.uniform(-310, 300, (100000, 2))
+    special = [(0.0, 0.0), (-0.0, 3.0), (math.inf, math.nan), (math.nan, 1.0), (5e-324, 0.0),
+               (-math.inf, 2.0), (3.0, -4.0)]
+    for x, y in list(map(tuple, points)) + special:
+        got, expected = library.python_hypot(x, y), math.hypot(x, y)
+        assert got == expected or (math.isnan(got) and math.isnan(expected)), (x, y)
+
+
 def test_inverse_kinematics_is_pythons(library):
     """Random points around the arm (inside, outside and near the joint-1 axis), with and
-    without a bound on the condition number: the same joints within 2 eps (math.hypot is
-    Python's own, not the C library's: a last-bit difference now and then), the same
+    without a bound on the condition number: the same joints bit for bit, the same
     WorkspaceError messages."""
     python, native = AnthropomorphicArm(payload=Payload()), NativeArm(library)
     rng = np.random.default_rng(5)
@@ -174,13 +196,10 @@ def test_inverse_kinematics_is_pythons(library):
                 outcomes.add(str(error).split(" m is ")[1][:10])
                 continue
             assert status == 0
-            assert np.max(np.abs(q - expected)) <= 2 * np.finfo(float).eps * np.pi
+            assert np.array_equal(q, expected)
             outcomes.add("reached")
     assert outcomes == {"reached", "on the joi", "out of rea", "too close "}
 
-from native_support import drive, instance_in_initialization, logged_errors  # noqa: E402
-from orchestrator.core.errors import SimulationError  # noqa: E402
-from orchestrator.core.fmu_interface import FmuInterface  # noqa: E402
 
 #: Measured: q, q_dot and x bit for bit; v within 2.2e-16 (numpy's BLAS product J q_dot
 #: against a plain sum), the condition number within 1.2e-15 (another SVD algorithm).
@@ -192,8 +211,9 @@ def ports(path, causality):
     return [p.name for p in FmuInterface.read(path).ports.values() if p.causality == causality]
 
 
-def forcing(steps: int, h: float, payload=Payload(), seed: int = 17) -> np.ndarray:
-    """tau, f_ext per step: the gravity torques of the start pose plus swings of +-60 N m
+def forcing(steps: int, h: float, payload: Payload | None = None, seed: int = 17) -> np.ndarray:
+    """tau, f_ext per step: the gravity torques of the start pose (of the arm with
+    ``payload``, default none) plus swings of +-60 N m
     (the joints move and reverse, so the friction passes its linear part |q_d| < v_s and
     its saturation), a contact force switched on and off along x, with noise."""
     rng = np.random.default_rng(seed)
@@ -273,7 +293,7 @@ def test_failed_steps_log_the_python_builds_messages(native_builds, parameters, 
     """A step that needs more than MAX_SUBSTEPS sub-steps (a huge static friction) and a
     state that overflows (huge torques) fail with the Python build's words."""
     python, native = native_builds["AnthropomorphicArm"]
-    u = forcing(20, 2e-3) * scale
+    u = forcing(20, 2e-3, Payload()) * scale
     expected = step_errors(python, parameters, u, 2e-3)
     assert expected and step_errors(native, parameters, u, 2e-3) == expected
 
@@ -281,7 +301,7 @@ def test_failed_steps_log_the_python_builds_messages(native_builds, parameters, 
 def test_non_finite_inputs_fail_the_step(native_builds):
     """A NaN torque fails both builds' step, naming the input (the Python build also
     prints the vector, as numpy does)."""
-    u = forcing(20, 2e-3)
+    u = forcing(20, 2e-3, Payload())
     u[5:, 1] = np.nan
     python, native = native_builds["AnthropomorphicArm"]
     expected = step_errors(python, {}, u, 2e-3)
