@@ -425,7 +425,9 @@ def generate_all() -> dict:
                          "Anthropomorphic-arm model functions (Siciliano and Villani 1996) "
                          "from the sympy derivation.",
                          _c_functions(derived, lumped),
-                         [sp.Symbol(name, real=True) for name in PARAMETERS], 3, sizes=True)}
+                         [sp.Symbol(name, real=True) for name in PARAMETERS], 3, sizes=True,
+                         arguments="the joint state arrays and k (its lumped parameters,\n"
+                                   " * which arm_k_<name> writes from p)")}
 
 
 def main():

@@ -2,7 +2,8 @@
  * Regenerate with: python -m components.arm.derive_arm
  *
  * Anthropomorphic-arm model functions (Siciliano and Villani 1996) from the sympy derivation.
- * Every function takes the joint state arrays and p, the parameters in the
+ * Every function takes the joint state arrays and k (its lumped parameters,
+ * which arm_k_<name> writes from p), the parameters in the
  * order of arm_parameter_names, and writes its matrix row by row into out. */
 #ifndef MCOSIM_ARM_GENERATED_H
 #define MCOSIM_ARM_GENERATED_H
