@@ -26,7 +26,8 @@ double arm_substep_limit(const ArmModel *arm) {
             arm_model_mass_matrix(arm, q, B);
             if (frictional) {  /* lambda_max(B^-1 D) = 1 / lambda_min(D^-1/2 B D^-1/2) */
                 for (int i = 0; i < 3; i++)
-                    for (int j = 0; j < 3; j++) scaled[3 * i + j] = B[3 * i + j] * scale[i] * scale[j];
+                    for (int j = 0; j < 3; j++)
+                        scaled[3 * i + j] = B[3 * i + j] * scale[i] * scale[j];
                 singular_values(3, scaled, sigma);
                 if (sigma[2] < lowest) lowest = sigma[2];
             } else {  /* a frictionless joint: lambda_max(D^1/2 B^-1 D^1/2) */

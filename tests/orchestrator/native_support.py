@@ -81,3 +81,44 @@ def own_callbacks(messages: list):
     callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
     callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
     return callbacks
+
+
+def restored_runs(path: Path, parameters: dict, inputs: np.ndarray, step: float,
+                  saved_at: int) -> list:
+    """The outputs of the steps from ``saved_at`` on of a run of ``inputs`` (as
+    :func:`drive`): straight on, again after restoring the FMU state saved before them,
+    and in a second instance from that state serialized: three arrays."""
+    ports = FmuInterface.read(path).ports.values()
+    input_names = [p.name for p in ports if p.causality == "input"]
+    output_names = [p.name for p in ports if p.causality == "output"]
+
+    def run_on(instance, start):
+        u, y = instance.transfer(input_names), instance.transfer(output_names)
+        rows = []
+        for k in range(start, len(inputs)):
+            u.values[:] = inputs[k]
+            instance.set_reals(u)
+            instance.do_step(k * step, step)
+            rows.append(instance.get_reals(y).copy())
+        return np.array(rows)
+
+    with instance_in_initialization(path, parameters) as instance:
+        instance.exit_initialization_mode()
+        runs = []
+        for k in range(saved_at):  # the steps before the save
+            u = instance.transfer(input_names)
+            u.values[:] = inputs[k]
+            instance.set_reals(u)
+            instance.do_step(k * step, step)
+        state = instance._fmu.getFMUstate()
+        runs.append(run_on(instance, saved_at))
+        instance._fmu.setFMUstate(state)
+        runs.append(run_on(instance, saved_at))
+        serialized = instance._fmu.serializeFMUstate(state)
+        instance._fmu.freeFMUstate(state)
+    with instance_in_initialization(path, parameters) as other:
+        restored = other._fmu.deSerializeFMUstate(serialized)
+        other._fmu.setFMUstate(restored)
+        runs.append(run_on(other, saved_at))
+        other._fmu.freeFMUstate(restored)
+    return runs

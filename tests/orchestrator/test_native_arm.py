@@ -20,7 +20,7 @@ from components.arm import (
     WorkspaceError,
     arm_generated,
 )
-from native_support import drive, instance_in_initialization, logged_errors
+from native_support import drive, instance_in_initialization, logged_errors, restored_runs
 from orchestrator.build.host_loader import compiler
 from orchestrator.core.errors import SimulationError
 from orchestrator.core.fmu_interface import FmuInterface
@@ -241,8 +241,9 @@ CASES = {  # parameters, step, the payload of the forcing
 @pytest.mark.parametrize("case", CASES)
 def test_native_arm_is_the_python_build_over_a_run(native_builds, case):
     """Every output after each of 400 steps under the forcing above: within 1e-12 of
-    max(1, |value|), the joints and the wrist point bit for bit. The run exercises the model: every joint moves and reverses, the
-    friction sees velocities below and far above v_s."""
+    max(1, |value|), the joints and the wrist point bit for bit. The run exercises the
+    model: every joint moves and reverses, the friction sees velocities below and far
+    above v_s."""
     python, native = native_builds["AnthropomorphicArm"]
     assert ports(python, "input") == ["tau[1]", "tau[2]", "tau[3]", "f_ext[1]", "f_ext[2]",
                                       "f_ext[3]"]
@@ -308,3 +309,12 @@ def test_non_finite_inputs_fail_the_step(native_builds):
     got = step_errors(native, {}, u, 2e-3)
     assert "input tau = [" in expected[0] and expected[0].endswith("] is not finite")
     assert got == [expected[0][:expected[0].index(" = [")] + " is not finite"]
+
+
+def test_a_saved_state_restores_the_run_bit_for_bit(native_builds):
+    """The arm's state saved after 10 steps: the 30 steps after it the same, bit for bit,
+    straight on, restored, and serialized into a second instance."""
+    native = native_builds["AnthropomorphicArm"][1]
+    straight, restored, other = restored_runs(native, {}, forcing(40, 2e-3, Payload()), 2e-3, 10)
+    assert np.ptp(straight[:, 0:3], axis=0).min() > 0.0
+    assert np.array_equal(restored, straight) and np.array_equal(other, straight)

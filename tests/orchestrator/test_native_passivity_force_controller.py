@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from native_support import drive, instance_in_initialization, logged_errors
+from native_support import drive, instance_in_initialization, logged_errors, restored_runs
 from orchestrator.build.host_loader import compiler
 from orchestrator.core.errors import SimulationError
 from orchestrator.core.fmu_interface import FmuInterface
@@ -122,3 +122,14 @@ def test_force_case1a_with_the_native_arm_and_controller_is_the_python_run(nativ
     scale = np.maximum(1.0, np.abs(python.data))
     assert np.max(np.abs(native.data - python.data) / scale) <= 1e-12
     assert python["surface.f[1]"].max() > 40.0
+
+
+def test_a_saved_state_restores_the_run_bit_for_bit(native_builds):
+    """The adaptive controller's state (the committed and the pending sample) saved after
+    10 samples: the 30 samples after it the same, bit for bit, straight on, restored, and
+    serialized into a second instance."""
+    native = native_builds[NAME][1]
+    straight, restored, other = restored_runs(native, {"payload_mode": "adaptive"}, rows(40),
+                                              DT, 10)
+    assert np.ptp(straight[:, -10:], axis=0).max() > 0.0  # the estimate moves
+    assert np.array_equal(restored, straight) and np.array_equal(other, straight)
