@@ -1,9 +1,10 @@
 """Symbolic derivation of the 3-DOF anthropomorphic arm (development time only).
 
 Run ``python -m components.arm.derive_arm`` to rewrite ``arm_generated.py`` and its C
-twin ``components/native/arm_generated.c`` / ``.h`` (the same lumped expressions,
-:mod:`components.derive_c`); ``tests/components/test_arm.py`` regenerates the texts with
-:func:`generate_all` and checks that the committed files are current. The runtime (:mod:`components.arm.model`) imports only
+twin ``components/native/arm_generated.c`` / ``.h`` (the same expressions, the same
+lumped parameters, :mod:`components.derive_c`); ``tests/components/test_arm.py``
+regenerates the texts with :func:`generate_all` and checks that the committed files are
+current. The runtime (:mod:`components.arm.model`) imports only
 the generated plain-``math`` code; nothing on the per-step path imports sympy.
 
 Kinematics (standard Denavit-Hartenberg, zero shoulder offsets)::
@@ -317,9 +318,7 @@ def _constants_source(name, constants):
     return "\n".join(lines) + "\n"
 
 
-def _function_source(name, arguments, matrix, doc, kind):
-    parameters = {sp.Symbol(n, real=True) for n in PARAMETERS}
-    entries, constants = _lump(matrix, parameters)
+def _function_source(name, arguments, matrix, doc, kind, entries, constants):
     used = set().union(*(entry.free_symbols for entry in entries))
     lines = [f"def {name}({', '.join(arguments)}, k):",
              f'    """{doc}\n\n    ``k``: ``constants(p)[{name!r}]``."""']
@@ -358,59 +357,19 @@ def _function_source(name, arguments, matrix, doc, kind):
     return "\n".join(lines) + "\n", _constants_source(name, constants)
 
 
-def generate() -> str:
-    """Source text of ``arm_generated.py``."""
-    return _python_source(derive())
+def _lumped(derived):
+    """``{name: (entries, constants)}``: each function's matrix split by :func:`_lump`."""
+    parameters = {sp.Symbol(n, real=True) for n in PARAMETERS}
+    return {name: _lump(matrix, parameters) for name, (_, matrix, _, _) in derived.items()}
 
 
-def _c_functions(name, arguments, matrix, doc):
-    """The C twins of ``_k_<name>`` (``arm_k_<name>``, none without constants) and of
-    ``<name>`` (``arm_<name>``, taking ``k``), and the number of its constants."""
-    q, qd, qrd, qrdd, t, _ = _symbols()
-    states = {"q": q, "qd": qd, "qrd": qrd, "qrdd": qrdd}
-    entries, constants = _lump(matrix, {sp.Symbol(n, real=True) for n in PARAMETERS})
-    q23 = sp.Symbol("q23", real=True)
-    preamble = [(q23, q[1] + q[2])] + [
-        (t[trig], (sp.sin if trig[0] == "s" else sp.cos)(q23 if trig.endswith("23")
-                                                          else q[int(trig[1]) - 1]))
-        for trig in TRIG]
-    k = [sp.Symbol(f"k{j}", real=True) for j in range(len(constants))]
-    text = doc.replace("``", "")
-    functions = [Function(f"k_{name}", [], sp.Matrix(constants), f"Lumped parameters of {name}.")
-                 ] if constants else []
-    functions.append(Function(name, [(a, list(states[a])) for a in arguments],
-                              sp.Matrix(entries), f"{text} k: arm_k_{name}.", preamble,
-                              ("k", k)))
-    return functions, len(constants)
-
-
-def generate_all() -> dict:
-    """``{path: text}`` of ``arm_generated.py`` and of its C twin
-    ``components/native/arm_generated.c`` / ``.h``: ``arm_<name>(..., k, out)`` with the
-    lumped constants ``k`` from ``arm_k_<name>(p, k)`` (``ARM_<NAME>_CONSTANT_COUNT`` of
-    them; a function without constants takes none)."""
-    derived = derive()
-    functions, defines = [], []
-    for name, (arguments, matrix, doc, _) in derived.items():
-        pair, count = _c_functions(name, arguments, matrix, doc)
-        functions.extend(pair)
-        defines.append((f"ARM_{name.upper()}_CONSTANT_COUNT", count))
-    return {OUTPUT: _python_source(derived),
-            **generate_c("arm_generated", "arm", "python -m components.arm.derive_arm",
-                         "3-DOF anthropomorphic arm (Siciliano and Villani) from the sympy "
-                         "derivation.", functions,
-                         [sp.Symbol(n, real=True) for n in PARAMETERS], 3, defines,
-                         "the joint arrays (q, qd, qrd, qrdd) and k, its lumped\n * constants "
-                         "(arm_k_<name> of p, the parameters in the order of\n * "
-                         "arm_parameter_names),")}
-
-
-def _python_source(derived) -> str:
+def _python_source(derived, lumped) -> str:
     parts = [HEADER, "", f"PARAMETERS = {PARAMETERS!r}", f"R_3E = {R_3E!r}", ""]
     functions = []
     constant_sources = []
     for name, (arguments, matrix, doc, kind) in derived.items():
-        function, constants = _function_source(name, arguments, matrix, doc, kind)
+        function, constants = _function_source(name, arguments, matrix, doc, kind,
+                                               *lumped[name])
         functions.append(function)
         constant_sources.append((name, constants))
     for name, source in constant_sources:
@@ -425,6 +384,50 @@ def _python_source(derived) -> str:
     for function in functions:
         parts.extend(["", function])
     return "\n".join(parts)
+
+
+def generate() -> str:
+    """Source text of ``arm_generated.py``."""
+    derived = derive()
+    return _python_source(derived, _lumped(derived))
+
+
+def _c_functions(derived, lumped):
+    """The C twins: ``k_<name>(p)``, the lumped parameters of ``_k_<name>``, and
+    ``<name>(q, ..., k)`` with the sines and cosines computed as the numpy code does."""
+    states = {name: sp.symbols(f"{name}1:4", real=True) for name in ("q", "qd", "qrd", "qrdd")}
+    q1, q2, q3 = states["q"]
+    q23 = sp.Symbol("q23", real=True)
+    t = {name: sp.Symbol(name, real=True) for name in TRIG}
+    definitions = [(q23, q2 + q3), (t["s1"], sp.sin(q1)), (t["c1"], sp.cos(q1)),
+                   (t["s2"], sp.sin(q2)), (t["c2"], sp.cos(q2)), (t["s23"], sp.sin(q23)),
+                   (t["c23"], sp.cos(q23))]
+    constants_of, models = [], []
+    for name, (arguments, _, doc, _) in derived.items():
+        entries, constants = lumped[name]
+        k = [sp.Symbol(f"k{j}", real=True) for j in range(len(constants))]
+        constants_of.append(Function(f"k_{name}", [], sp.Matrix(constants),
+                                     f"The lumped parameters k of arm_{name} (_k_{name})."))
+        models.append(Function(name, [(a, states[a]) for a in arguments] + [("k", k)],
+                               sp.Matrix(entries), doc.replace("``", ""), definitions,
+                               takes_parameters=False))
+    return constants_of + models
+
+
+def generate_all() -> dict:
+    """``{path: text}`` of ``arm_generated.py`` and of its C twin
+    ``components/native/arm_generated.c`` / ``.h`` (``arm_k_<name>(p, k)``, then
+    ``arm_<name>(q, ..., k, out)``, each matrix row by row)."""
+    derived = derive()
+    lumped = _lumped(derived)
+    return {OUTPUT: _python_source(derived, lumped),
+            **generate_c("arm_generated", "arm", "python -m components.arm.derive_arm",
+                         "Anthropomorphic-arm model functions (Siciliano and Villani 1996) "
+                         "from the sympy derivation.",
+                         _c_functions(derived, lumped),
+                         [sp.Symbol(name, real=True) for name in PARAMETERS], 3, sizes=True,
+                         arguments="the joint state arrays and k (its lumped parameters,\n"
+                                   " * which arm_k_<name> writes from p)")}
 
 
 def main():

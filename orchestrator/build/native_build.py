@@ -55,6 +55,14 @@ NATIVE = {
     "ClosedChainPlant": ("closed_chain_plant_fmu", ["closed_chain_mechanism", "constrained_dynamics",
                                                     "two_rpr_generated", "five_bar_generated",
                                                     "checks", "dense"]),
+    "AnthropomorphicArm": ("anthropomorphic_arm_fmu", ["arm_model", "arm_generated", "arm_payload",
+                                                       "arm_inverse_kinematics", "python_hypot",
+                                                       "arm_integrator", "block_ports", "checks",
+                                                       "dense", "singular_values"]),
+    "PassivityForceController": ("passivity_force_controller_fmu", [
+        "force_control", "arm_force_control", "arm_model", "arm_generated", "arm_payload",
+        "arm_inverse_kinematics", "python_hypot", "block_ports", "checks", "dense",
+        "singular_values"]),
 }
 #: The runtime of fmus/native every native FMU compiles, and its FMI layer per version.
 RUNTIME = ("block.h", "block.c", "instance.h", "instance.c")
