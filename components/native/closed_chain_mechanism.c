@@ -16,9 +16,11 @@ static const char *const TWO_RPR_JOINTS[] = {"theta1", "zeta1", "theta2", "zeta2
 static const char *const FIVE_BAR_JOINTS[] = {"theta1", "theta2", "theta3", "theta4"};
 
 const MechanismKind TWO_RPR = {"2rpr", "2-RPR", 5, 3, {0, 1, 3}, 23, TWO_RPR_FIELDS, 2,
-                               {1, 3}, TWO_RPR_JOINTS};
+                               {1, 3}, TWO_RPR_JOINTS, 2, 2,
+                               {"sin(theta2 - theta3) = 0", "zeta2 = 0"}};
 const MechanismKind FIVE_BAR = {"fivebar", "five-bar", 4, 2, {0, 1}, FIVE_BAR_PARAMETER_COUNT,
-                                five_bar_parameter_names, 0, {0, 0}, FIVE_BAR_JOINTS};
+                                five_bar_parameter_names, 0, {0, 0}, FIVE_BAR_JOINTS, 2, 1,
+                                {"sin(theta1 + theta3 - theta2 - theta4) = 0", NULL}};
 
 /* math.pi */
 static const double PI = 3.141592653589793;
@@ -124,6 +126,47 @@ void mechanism_jacobian_rate(const ClosedChainMechanism *m, const double *eta,
     else five_bar_jacobian_rate(eta, eta_d, m->p, j_dot);
 }
 
+void mechanism_jacobian_second_rate(const ClosedChainMechanism *m, const double *eta,
+                                    const double *eta_d, const double *eta_dd, double *j_ddot) {
+    if (m->kind == &TWO_RPR) two_rpr_jacobian_second_rate(eta, eta_d, eta_dd, m->p, j_ddot);
+    else five_bar_jacobian_second_rate(eta, eta_d, eta_dd, m->p, j_ddot);
+}
+
+void mechanism_mass_matrix_rate(const ClosedChainMechanism *m, const double *eta,
+                                const double *eta_d, double *mass_dot) {
+    if (m->kind == &TWO_RPR) two_rpr_mass_matrix_rate(eta, eta_d, m->p, mass_dot);
+    else five_bar_mass_matrix_rate(eta, eta_d, m->p, mass_dot);
+}
+
+void mechanism_bias_rate(const ClosedChainMechanism *m, const double *eta, const double *eta_d,
+                         const double *eta_dd, double *r_dot) {
+    if (m->kind == &TWO_RPR) two_rpr_bias_rate(eta, eta_d, eta_dd, m->p, r_dot);
+    else five_bar_bias_rate(eta, eta_d, eta_dd, m->p, r_dot);
+}
+
+void mechanism_force_matrix(const ClosedChainMechanism *m, const double *j, int selection,
+                            double *a_t) {
+    int size = m->kind->joints, n = m->kind->actuators;
+    for (int i = 0; i < size; i++) {
+        for (int k = 0; k < n; k++)
+            a_t[i * size + k] = selection && m->kind->actuated[k] == i ? 1.0 : 0.0;
+        for (int r = n; r < size; r++) a_t[i * size + r] = j[r * size + i];
+    }
+}
+
+/* TwoRPR: c = e3 - (zeta2/b) e5 (eq. 46); FiveBar: [0, 0, 1, -r3/r4] (eq. 36). */
+void mechanism_consistency(const ClosedChainMechanism *m, const double *eta, double *c) {
+    for (int i = 0; i < m->kind->joints; i++) c[i] = i == m->kind->dependent_row ? 1.0 : 0.0;
+    if (m->kind == &TWO_RPR) c[4] = -eta[3] / m->p[1];
+    else c[3] = -m->p[2] / m->p[3];
+}
+
+void mechanism_consistency_rate(const ClosedChainMechanism *m, const double *eta_d,
+                                double *c_dot) {
+    for (int i = 0; i < m->kind->joints; i++) c_dot[i] = 0.0;
+    if (m->kind == &TWO_RPR) c_dot[4] = -eta_d[3] / m->p[1];
+}
+
 void mechanism_mass_matrix(const ClosedChainMechanism *m, const double *eta, double *mass) {
     if (m->kind == &TWO_RPR) two_rpr_mass_matrix(eta, m->p, mass);
     else five_bar_mass_matrix(eta, m->p, mass);
@@ -142,15 +185,22 @@ double mechanism_singularity_angle(const ClosedChainMechanism *m, const double *
     return wrap_to_pi(eta[0] + eta[2] - eta[1] - eta[3] - PI);  /* theta13 - theta24 - pi */
 }
 
+/* TwoRPR: [sin(theta2 - theta3), zeta2 / b]; FiveBar: [sin(theta13 - theta24)]. */
+void mechanism_singularity_measures(const ClosedChainMechanism *m, const double *eta,
+                                    double *mu) {
+    if (m->kind == &TWO_RPR) {
+        mu[0] = sin(eta[2] - eta[4]);
+        mu[1] = eta[3] / m->p[1];
+    } else {
+        mu[0] = sin(eta[0] + eta[2] - eta[1] - eta[3]);
+    }
+}
+
 double mechanism_det_a(const ClosedChainMechanism *m, const double *eta) {
-    int size = m->kind->joints, n = m->kind->actuators;
     double j[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS], a[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS];
     mechanism_jacobian(m, eta, j);
-    for (int i = 0; i < size; i++) {  /* A^T = [Z^T G^T] */
-        for (int k = 0; k < n; k++) a[i * size + k] = m->kind->actuated[k] == i ? 1.0 : 0.0;
-        for (int r = n; r < size; r++) a[i * size + r] = j[r * size + i];
-    }
-    return dense_determinant(size, a);
+    mechanism_force_matrix(m, j, 1, a);
+    return dense_determinant(m->kind->joints, a);
 }
 
 void mechanism_stroke(const ClosedChainMechanism *m, double *lo, double *hi) {
@@ -253,14 +303,20 @@ static double residual(const ClosedChainMechanism *m, const double *eta, const d
     return worst;
 }
 
-int mechanism_inverse_kinematics(const ClosedChainMechanism *m, const double *x, double *eta,
-                                 Repr repr, char *error, size_t size) {
+int mechanism_inverse_motion(const ClosedChainMechanism *m, const double *const task[4],
+                             const double *guess, double *const motion[4], Repr repr,
+                             char *error, size_t size) {
     int size_n = m->kind->joints, n = m->kind->actuators;
     double r[MECHANISM_MAX_JOINTS], j[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS], worst;
+    double *eta = motion[0];
+    const double *x = task[0];
     char pose[160];
-    int status = m->kind == &TWO_RPR ? two_rpr_initial_guess(m, x, eta, repr, error, size)
-                                     : five_bar_initial_guess(m, x, eta, repr, error, size);
-    if (status != 0) return -1;
+    if (guess != NULL) {
+        memcpy(eta, guess, (size_t)size_n * sizeof *eta);
+    } else if ((m->kind == &TWO_RPR ? two_rpr_initial_guess(m, x, eta, repr, error, size)
+                                    : five_bar_initial_guess(m, x, eta, repr, error, size)) != 0) {
+        return -1;
+    }
     repr_list(x, n, repr, pose, sizeof pose);
     int finite = 1, iteration;
     for (iteration = 0; iteration < IK_ITERATIONS; iteration++) {
@@ -284,13 +340,37 @@ int mechanism_inverse_kinematics(const ClosedChainMechanism *m, const double *x,
                  "%s (inverse kinematics did not converge)", pose, m->kind->name);
         return -1;
     }
-    /* The velocity level (eta_d = J^-1 0) needs a regular J: numpy.linalg.solve raises
-     * LinAlgError otherwise. */
-    double zero[MECHANISM_MAX_JOINTS] = {0.0};
-    mechanism_jacobian(m, eta, j);
-    if (dense_solve(size_n, j, zero) != 0) {
-        snprintf(error, size, "LinAlgError: Singular matrix");
-        return -1;
+    /* J eta_d = [x_d; 0], J eta_dd = [x_dd; 0] - J_dot eta_d,
+     * J eta_ddd = [x_ddd; 0] - 2 J_dot eta_dd - J_ddot eta_d (numpy.linalg.solve raises
+     * LinAlgError for a singular J). */
+    double rates[2][MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS];
+    double product[MECHANISM_MAX_JOINTS], second[MECHANISM_MAX_JOINTS];
+    for (int level = 1; level <= 3; level++) {
+        double *out = motion[level];
+        for (int i = 0; i < size_n; i++) out[i] = i < n && task[level] != NULL ? task[level][i] : 0.0;
+        if (level == 2) {
+            mechanism_jacobian_rate(m, eta, motion[1], rates[0]);
+            dense_multiply(size_n, size_n, rates[0], motion[1], product);
+            for (int i = 0; i < size_n; i++) out[i] -= product[i];
+        } else if (level == 3) {
+            mechanism_jacobian_second_rate(m, eta, motion[1], motion[2], rates[1]);
+            dense_multiply(size_n, size_n, rates[0], motion[2], product);
+            dense_multiply(size_n, size_n, rates[1], motion[1], second);
+            for (int i = 0; i < size_n; i++) out[i] = out[i] - 2.0 * product[i] - second[i];
+        }
+        mechanism_jacobian(m, eta, j);
+        if (dense_solve(size_n, j, out) != 0) {
+            snprintf(error, size, "LinAlgError: Singular matrix");
+            return -1;
+        }
     }
     return m->kind == &TWO_RPR ? two_rpr_check_stroke(m, eta, x, repr, error, size) : 0;
+}
+
+int mechanism_inverse_kinematics(const ClosedChainMechanism *m, const double *x, double *eta,
+                                 Repr repr, char *error, size_t size) {
+    double rates[3][MECHANISM_MAX_JOINTS];
+    const double *const task[4] = {x, NULL, NULL, NULL};
+    double *const motion[4] = {eta, rates[0], rates[1], rates[2]};
+    return mechanism_inverse_motion(m, task, NULL, motion, repr, error, size);
 }

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "block.h"
+#include "closed_chain_ports.h"
 #include "constrained_dynamics.h"
 #include "dense.h"
 #include "ClosedChainPlant_variables.h"
@@ -20,56 +21,22 @@ typedef struct {
     double eta[MECHANISM_MAX_JOINTS], eta_d[MECHANISM_MAX_JOINTS];
 } Plant;
 
-/* closed_chain_ports: the data of each mechanism are parameters <prefix>.<name>. */
-static const char *prefix(const MechanismKind *kind) {
-    return kind == &TWO_RPR ? "twoRPR" : "fiveBar";
-}
-
-/* The ports of closed_chain_ports (JOINT_UNITS, ACTUATOR_UNITS), in their order. */
+/* The ports of closed_chain_ports (JOINT_UNITS), in their order. */
 static const char *const JOINTS[] = {"theta1", "theta2", "theta3", "theta4", "zeta1", "zeta2"};
-static const char *const ACTUATORS[] = {"T1", "T2", "F1", "F2"};
-static const char *const ACTUATOR_NAMES[2][3] = {{"T1", "F1", "F2"}, {"T1", "T2", NULL}};
-
-static const char *const *actuator_names(const MechanismKind *kind) {
-    return ACTUATOR_NAMES[kind == &TWO_RPR ? 0 : 1];
-}
-
-/* fmus/block.py, finite_input: the value of input ``name``, or -1 reported. */
-static int finite_input(Block *block, const char *name, double *value) {
-    *value = block_value(block, name);
-    if (isfinite(*value)) return 0;
-    return block_invalid(block, "input %s = %s is not finite", name,
-                         isnan(*value) ? "nan" : *value > 0 ? "inf" : "-inf");
-}
-
-/* An error the model raised in its own terms: "<message> (<context>)". */
-static int model_error(Block *block, const char *message) {
-    char context[1024];
-    block_context(block, context, sizeof context);
-    return block_invalid(block, "%s (%s)", message, context);
-}
 
 static int build(Block *block) {
     Plant *plant = block->state;
-    const MechanismKind *kind = mechanism_kind(block_text(block, "mechanism"));
-    double values[MECHANISM_MAX_PARAMETERS], x0[3];
-    char name[64], error[1024], message[1200];
-    for (int i = 0; i < kind->parameter_count; i++) {
-        snprintf(name, sizeof name, "%s.%s", prefix(kind), kind->parameter_names[i]);
-        values[i] = block_value(block, name);
-    }
-    if (mechanism_make(&plant->mechanism, kind, values, block_repr, error, sizeof error) != 0) {
-        snprintf(message, sizeof message, "ValueError: parameters %s.*: %s", prefix(kind),
-                 error);
-        return model_error(block, message);
-    }
+    double x0[3];
+    char name[16], error[1024];
+    if (ports_build_mechanism(block, &plant->mechanism) != 0) return -1;
+    const MechanismKind *kind = plant->mechanism.kind;
     for (int i = 0; i < kind->actuators; i++) {
         snprintf(name, sizeof name, "x0[%d]", i + 1);
         x0[i] = block_value(block, name);
     }
     if (mechanism_inverse_kinematics(&plant->mechanism, x0, plant->eta, block_repr, error,
                                      sizeof error) != 0)
-        return model_error(block, error);
+        return ports_model_error(block, error);
     memset(plant->eta_d, 0, sizeof plant->eta_d);
     return 0;
 }
@@ -82,7 +49,7 @@ static void forces_text(const MechanismKind *kind, const double *force, char *ou
         char value[40];
         block_repr(force[k], value, sizeof value);
         used += (size_t)snprintf(out + used, size - used, "%s'%s': %s", k ? ", " : "",
-                                 actuator_names(kind)[k], value);
+                                 ports_actuator_names(kind)[k], value);
     }
     if (used < size) snprintf(out + used, size - used, "}");
 }
@@ -94,16 +61,16 @@ static int advance(Block *block, double t, double h) {
     double force[3], rate[3], eta[MECHANISM_MAX_JOINTS], eta_d[MECHANISM_MAX_JOINTS];
     char name[16], forces[256];
     for (int k = 0; k < kind->actuators; k++)
-        if (finite_input(block, actuator_names(kind)[k], &force[k]) != 0) return -1;
+        if (ports_finite_input(block, ports_actuator_names(kind)[k], &force[k]) != 0) return -1;
     for (int k = 0; k < kind->actuators; k++) {
-        snprintf(name, sizeof name, "%s_dot", actuator_names(kind)[k]);
-        if (finite_input(block, name, &rate[k]) != 0) return -1;
+        snprintf(name, sizeof name, "%s_dot", ports_actuator_names(kind)[k]);
+        if (ports_finite_input(block, name, &rate[k]) != 0) return -1;
     }
     memcpy(eta, plant->eta, sizeof eta);
     memcpy(eta_d, plant->eta_d, sizeof eta_d);
     if (constrained_step(m, eta, eta_d, h, force, rate,
                          (int)block_value(block, "substeps")) != 0)
-        return model_error(block, "LinAlgError: Singular matrix");
+        return ports_model_error(block, "LinAlgError: Singular matrix");
     int finite = 1;
     double fastest = 0.0, max_speed = block_value(block, "max_speed");
     for (int i = 0; i < kind->joints; i++) {
@@ -159,7 +126,7 @@ static int compute_outputs(Block *block) {
     static const char *const TASK[3][2] = {{"x_P", "v_xP"}, {"y_P", "v_yP"},
                                            {"phi_P", "omega_P"}};
     for (int k = 0; k < 4; k++)
-        if (finite_input(block, ACTUATORS[k], &value) != 0) return -1;
+        if (ports_finite_input(block, PORT_ACTUATORS[k], &value) != 0) return -1;
     for (int i = 0; i < 6; i++) {
         snprintf(name, sizeof name, "%s_dot", JOINTS[i]);
         block_set(block, JOINTS[i], 0.0);

@@ -43,8 +43,13 @@ COMPONENTS_NATIVE_DIR = FMUS_DIR.parent / "components" / "native"
 NATIVE = {
     "CompliantSurface": ("compliant_surface_fmu", ["compliant_surface"]),
     "ClosedChainPlant": ("closed_chain_plant_fmu", ["closed_chain_mechanism", "constrained_dynamics",
+                                                    "closed_chain_ports",
                                                     "two_rpr_generated", "five_bar_generated",
                                                     "checks", "dense"]),
+    "SingularityRobustID": ("singularity_robust_id_fmu", ["inverse_dynamics", "closed_chain_mechanism",
+                                                          "closed_chain_ports", "condition_number",
+                                                          "numpy_text", "two_rpr_generated",
+                                                          "five_bar_generated", "checks", "dense"]),
 }
 RUNTIME = ("fmi2_block.c", "block.h")
 PLATFORM = "linux64"

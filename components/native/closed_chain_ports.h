@@ -1,0 +1,31 @@
+/*
+ * What the native closed-chain FMUs (ClosedChainPlant, SingularityRobustID) share: the
+ * twin of fmus/closed_chain_ports.py (the mechanism from the parameters <prefix>.<name>,
+ * the actuator ports) and the block's checks of inputs and its model errors.
+ */
+#ifndef MCOSIM_CLOSED_CHAIN_PORTS_H
+#define MCOSIM_CLOSED_CHAIN_PORTS_H
+
+#include "block.h"
+#include "closed_chain_mechanism.h"
+
+/* ACTUATOR_UNITS: the actuator ports of every mechanism, in their order. */
+extern const char *const PORT_ACTUATORS[4];
+
+/* PREFIX: "twoRPR" or "fiveBar". */
+const char *ports_prefix(const MechanismKind *kind);
+
+/* The mechanism's actuator_names, in actuator order. */
+const char *const *ports_actuator_names(const MechanismKind *kind);
+
+/* build_mechanism: the mechanism of the parameters mechanism and <prefix>.*; 0, or -1
+ * reported as the Python build reports the ValueError. */
+int ports_build_mechanism(Block *block, ClosedChainMechanism *mechanism);
+
+/* fmus/block.py, finite_input: the value of input ``name``, or -1 reported. */
+int ports_finite_input(Block *block, const char *name, double *value);
+
+/* An error the model raised in its own terms: "<message> (<context>)". */
+int ports_model_error(Block *block, const char *message);
+
+#endif
