@@ -197,7 +197,8 @@ void mechanism_singularity_measures(const ClosedChainMechanism *m, const double 
 }
 
 double mechanism_det_a(const ClosedChainMechanism *m, const double *eta) {
-    double j[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS], a[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS];
+    double j[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS];
+    double a[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS];
     mechanism_jacobian(m, eta, j);
     mechanism_force_matrix(m, j, 1, a);
     return dense_determinant(m->kind->joints, a);
@@ -347,7 +348,8 @@ int mechanism_inverse_motion(const ClosedChainMechanism *m, const double *const 
     double product[MECHANISM_MAX_JOINTS], second[MECHANISM_MAX_JOINTS];
     for (int level = 1; level <= 3; level++) {
         double *out = motion[level];
-        for (int i = 0; i < size_n; i++) out[i] = i < n && task[level] != NULL ? task[level][i] : 0.0;
+        for (int i = 0; i < size_n; i++)
+            out[i] = i < n && task[level] != NULL ? task[level][i] : 0.0;
         if (level == 2) {
             mechanism_jacobian_rate(m, eta, motion[1], rates[0]);
             dense_multiply(size_n, size_n, rates[0], motion[1], product);

@@ -69,6 +69,21 @@ def logged_errors(path: Path, values: dict) -> list:
         return [text for status, _, text in instance.messages if status >= 3]
 
 
+def step_errors(path: Path, parameters: dict, inputs: np.ndarray, h: float = 1e-3) -> list:
+    """What the FMU logs with status Error in a run of ``inputs`` (in the order of the
+    model description's inputs, row by row) that fails."""
+    names = [p.name for p in FmuInterface.read(path).ports.values() if p.causality == "input"]
+    with instance_in_initialization(path, parameters) as instance:
+        instance.exit_initialization_mode()
+        u = instance.transfer(names)
+        with pytest.raises(SimulationError):
+            for k, row in enumerate(inputs):
+                u.values[:] = row
+                instance.set_reals(u)
+                instance.do_step(k * h, h)
+        return [text for status, _, text in instance.messages if status >= 3]
+
+
 def own_callbacks(messages: list):
     """FMI 2.0 callbacks of the test's own, logging into ``messages``: fmpy's default ones
     log through its logging proxy, which an earlier ``simulate_fmu(logger=...)`` of the

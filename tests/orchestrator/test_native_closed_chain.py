@@ -21,9 +21,8 @@ from components.closed_chain.forward_dynamics import ConstrainedDynamics
 from components.closed_chain.mechanism import WorkspaceError
 from components.closed_chain.mechanisms import make_mechanism, parameter_defaults
 from components.closed_chain.two_rpr import TwoRPRParameters
-from native_support import drive, instance_in_initialization, logged_errors
+from native_support import drive, logged_errors, step_errors
 from orchestrator.build.host_loader import compiler
-from orchestrator.core.errors import SimulationError
 from orchestrator.core.fmu_interface import FmuInterface
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
@@ -269,20 +268,6 @@ def test_native_plant_is_the_python_build_over_a_run(native_builds, case):
     else:
         angle = column["singularity_angle"]
         assert angle.min() < 0.0 < angle.max()
-
-
-def step_errors(path, parameters: dict, inputs: np.ndarray, h=1e-3) -> list:
-    """What the FMU logs with status Error in a run of ``inputs`` that fails."""
-    names = inputs_of(path)
-    with instance_in_initialization(path, parameters) as instance:
-        instance.exit_initialization_mode()
-        u = instance.transfer(names)
-        with pytest.raises(SimulationError):
-            for k, row in enumerate(inputs):
-                u.values[:] = row
-                instance.set_reals(u)
-                instance.do_step(k * h, h)
-        return [text for status, _, text in instance.messages if status >= 3]
 
 
 @pytest.mark.parametrize("values", [
