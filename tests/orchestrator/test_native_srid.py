@@ -150,7 +150,11 @@ def test_native_inverse_dynamics_is_the_python_build_through_the_band(native_bui
     the band the rate takes central differences of M_dot, R_dot over delta ~ 1e-5 s, which
     turn a last-bit difference of the joint motion into 1e-16 / delta of the rates' terms.
     Against each column's magnitude over the run (max(1, max |Python|)) every output,
-    rates included, agrees within 1.3e-12 (measured 9.4e-13; 1.3e-12)."""
+    rates included, agrees within 1.3e-12 (measured 9.4e-13; 1.3e-12). For scale: the
+    Python's inverse_dynamics on the same rows with its joint motion perturbed by one
+    ulp at random moves the forces by 3.1e-12; 3.0e-13 and the rates by 8.6e-12;
+    2.2e-10 (same measure): the two builds agree better than the computation is
+    determined by its inputs' last bits."""
     python, native = native_builds["SingularityRobustID"]
     names = outputs_of(python)
     u = crossing(CASES[case])
