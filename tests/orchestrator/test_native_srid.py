@@ -17,6 +17,7 @@ from components.closed_chain.mechanisms import make_mechanism
 from components.closed_chain.trajectory_design import design_consistent_trajectory
 from native_support import drive, logged_errors, step_errors
 from orchestrator.build.host_loader import compiler
+from orchestrator.core.errors import SimulationError
 from orchestrator.core.fmu_interface import FmuInterface
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
@@ -279,3 +280,24 @@ def test_ider_with_the_native_closed_chains_is_the_python_run(native_builds, sce
     rates = [f"id.{name}" for name in RATES]
     assert max(v for name, v in worst.items() if name not in rates) <= 1e-12, worst
     assert max(worst[name] for name in rates) <= 5e-11, worst
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scenario", ["ider-2rpr-cubic", "ider-fivebar-cubic"])
+def test_ider_cubic_with_the_native_closed_chains_stops_as_the_python_run(native_builds,
+                                                                          scenario):
+    """The naive cubic violates the consistency condition: the forces diverge at the
+    singularity and the inverse dynamics stops the run (force_limit). With both native
+    closed-chain FMUs the run stops at the same step with the same logged message (the
+    master's words around it differ: the native fmi2GetReal returns fmi2Error, the
+    pythonfmu build's only logs it; docs/fmu-design.md, "Native builds")."""
+    errors = {}
+    for label, index in (("python", 0), ("native", 1)):
+        system = get(scenario).system()
+        system.replace("id", str(native_builds["SingularityRobustID"][index]))
+        system.replace("plant", str(native_builds["ClosedChainPlant"][index]))
+        with pytest.raises(SimulationError) as raised:
+            Master(system.resolve()).run()
+        errors[label] = (raised.value.time, str(raised.value).split("FMU log: ", 1)[1])
+    assert "exceeds force_limit" in errors["python"][1]
+    assert errors["native"] == errors["python"]
