@@ -53,6 +53,7 @@ NATIVE = {
     "HubPDController": ("hub_pd_fmu", ["hub_pd"]),
     "PassivityTwoPort": ("passivity_two_port_fmu", ["passivity"]),
     "ClosedChainPlant": ("closed_chain_plant_fmu", ["closed_chain_mechanism", "constrained_dynamics",
+                                                    "closed_chain_ports",
                                                     "two_rpr_generated", "five_bar_generated",
                                                     "checks", "dense"]),
     "AnthropomorphicArm": ("anthropomorphic_arm_fmu", ["arm_model", "arm_generated", "arm_payload",
@@ -63,6 +64,10 @@ NATIVE = {
         "force_control", "arm_force_control", "arm_model", "arm_generated", "arm_payload",
         "arm_inverse_kinematics", "python_hypot", "block_ports", "checks", "dense",
         "singular_values"]),
+    "SingularityRobustID": ("singularity_robust_id_fmu", ["inverse_dynamics", "closed_chain_mechanism",
+                                                          "closed_chain_ports", "condition_number",
+                                                          "numpy_text", "two_rpr_generated",
+                                                          "five_bar_generated", "checks", "dense"]),
 }
 #: The runtime of fmus/native every native FMU compiles, and its FMI layer per version.
 RUNTIME = ("block.h", "block.c", "instance.h", "instance.c")
