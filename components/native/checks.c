@@ -1,4 +1,4 @@
-/* Validation of real numbers (see checks.h), the twin of components/checks.py. */
+/* Validation of real numbers and directions (see checks.h), the twin of components/checks.py. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -47,6 +47,15 @@ int checks_real_number(double value, const char *label, const char *unit, const 
     snprintf(error, size, "%s = %s%s%s is out of range: must be %s", label, shown,
              unit[0] ? " " : "", unit, must);
     return -1;
+}
+
+int checks_unit_vector(int n, const double *value, double *out) {
+    double squared = 0.0;
+    for (int i = 0; i < n; i++) squared += value[i] * value[i];
+    double norm = sqrt(squared);
+    if (norm <= CHECKS_NORM_TOLERANCE) return -1;
+    for (int i = 0; i < n; i++) out[i] = value[i] / norm;
+    return 0;
 }
 
 void checks_list(int n, const double *values, Repr repr, char *out, size_t size) {

@@ -1,6 +1,7 @@
 /*
- * Validation of real numbers with the messages of components/checks.py (real_number),
- * for the native models (issue 17: the same messages as the Python build).
+ * Validation of real numbers and directions with the messages of components/checks.py
+ * (real_number, unit_vector), for the native models (issue 17: the same messages as the
+ * Python build).
  */
 #ifndef MCOSIM_CHECKS_H
 #define MCOSIM_CHECKS_H
@@ -25,6 +26,13 @@ void checks_shown(double number, Repr repr, char *out, size_t size);
  * be <requirement>" in error. */
 int checks_real_number(double value, const char *label, const char *unit, const Bounds *bounds,
                        Repr repr, char *error, size_t size);
+
+/* NORM_TOLERANCE: a direction (a plane normal, a line direction) must be longer. */
+#define CHECKS_NORM_TOLERANCE 1e-12
+
+/* checks.unit_vector: value (n) / |value| (numpy's norm, sqrt of the dot product) into
+ * out; 0, or -1 (out not written) when |value| <= CHECKS_NORM_TOLERANCE. */
+int checks_unit_vector(int n, const double *value, double *out);
 
 /* A Python list of floats as str() writes it: "[1.0, 0.5, -2.0]" (the values' repr). */
 void checks_list(int n, const double *values, Repr repr, char *out, size_t size);

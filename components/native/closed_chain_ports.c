@@ -15,19 +15,6 @@ const char *const *ports_actuator_names(const MechanismKind *kind) {
     return ACTUATOR_NAMES[kind == &TWO_RPR ? 0 : 1];
 }
 
-int ports_finite_input(Block *block, const char *name, double *value) {
-    *value = block_value(block, name);
-    if (isfinite(*value)) return 0;
-    return block_invalid(block, "input %s = %s is not finite", name,
-                         isnan(*value) ? "nan" : *value > 0 ? "inf" : "-inf");
-}
-
-int ports_model_error(Block *block, const char *message) {
-    char context[1024];
-    block_context(block, context, sizeof context);
-    return block_invalid(block, "%s (%s)", message, context);
-}
-
 int ports_build_mechanism(Block *block, ClosedChainMechanism *mechanism) {
     const MechanismKind *kind = mechanism_kind(block_text(block, "mechanism"));
     double values[MECHANISM_MAX_PARAMETERS];
@@ -39,5 +26,5 @@ int ports_build_mechanism(Block *block, ClosedChainMechanism *mechanism) {
     if (mechanism_make(mechanism, kind, values, block_repr, error, sizeof error) == 0) return 0;
     snprintf(message, sizeof message, "ValueError: parameters %s.*: %s", ports_prefix(kind),
              error);
-    return ports_model_error(block, message);
+    return block_model_error(block, message);
 }

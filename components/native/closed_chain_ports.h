@@ -1,7 +1,7 @@
 /*
  * What the native closed-chain FMUs (ClosedChainPlant, SingularityRobustID) share: the
  * twin of fmus/closed_chain_ports.py (the mechanism from the parameters <prefix>.<name>,
- * the actuator ports) and the block's checks of inputs and its model errors.
+ * the actuator ports).
  */
 #ifndef MCOSIM_CLOSED_CHAIN_PORTS_H
 #define MCOSIM_CLOSED_CHAIN_PORTS_H
@@ -21,11 +21,5 @@ const char *const *ports_actuator_names(const MechanismKind *kind);
 /* build_mechanism: the mechanism of the parameters mechanism and <prefix>.*; 0, or -1
  * reported as the Python build reports the ValueError. */
 int ports_build_mechanism(Block *block, ClosedChainMechanism *mechanism);
-
-/* fmus/block.py, finite_input: the value of input ``name``, or -1 reported. */
-int ports_finite_input(Block *block, const char *name, double *value);
-
-/* An error the model raised in its own terms: "<message> (<context>)". */
-int ports_model_error(Block *block, const char *message);
 
 #endif

@@ -1,6 +1,7 @@
 /* The C twin of components/compliant_surface.py (see compliant_surface.h). */
 #include <math.h>
 
+#include "checks.h"
 #include "compliant_surface.h"
 
 static double dot(const double a[3], const double b[3]) {
@@ -9,15 +10,10 @@ static double dot(const double a[3], const double b[3]) {
 
 int compliant_surface_make(CompliantSurface *surface, double stiffness, const double normal[3],
                            const double rest_point[3], double damping) {
-    /* numpy's norm of a 3-vector: sqrt of the dot product */
-    double norm = sqrt(dot(normal, normal));
-    if (norm <= COMPLIANT_SURFACE_NORM_TOLERANCE) return -1;
+    if (checks_unit_vector(3, normal, surface->normal) != 0) return -1;
     surface->stiffness = stiffness;
     surface->damping = damping;
-    for (int i = 0; i < 3; i++) {
-        surface->normal[i] = normal[i] / norm;
-        surface->rest_point[i] = rest_point[i];
-    }
+    for (int i = 0; i < 3; i++) surface->rest_point[i] = rest_point[i];
     return 0;
 }
 

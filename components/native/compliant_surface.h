@@ -18,10 +18,7 @@ typedef struct {
     double stored_energy;  /* k delta^2 / 2 [J] in contact, else 0 */
 } Contact;
 
-/* NORM_TOLERANCE of components/checks.py: a normal must be longer than this. */
-#define COMPLIANT_SURFACE_NORM_TOLERANCE 1e-12
-
-/* The surface of the parameters; 0, or -1 when |normal| <= the tolerance. */
+/* The surface of the parameters; 0, or -1 when |normal| <= CHECKS_NORM_TOLERANCE. */
 int compliant_surface_make(CompliantSurface *surface, double stiffness, const double normal[3],
                            const double rest_point[3], double damping);
 

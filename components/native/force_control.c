@@ -2,6 +2,7 @@
  * force_control.h). */
 #include <math.h>
 
+#include "checks.h"
 #include "dense.h"
 #include "force_control.h"
 #include "singular_values.h"
@@ -11,10 +12,7 @@
 int force_control_make(ForceController *controller, double lambda1, double lambda2,
                        double kD, const double normal[3], double dT, int adaptive,
                        double Gamma, double max_condition_number) {
-    /* unit_vector: numpy's norm of a 3-vector, the square root of the dot product */
-    double norm = sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
-    if (norm <= FORCE_CONTROL_NORM_TOLERANCE) return -1;
-    for (int i = 0; i < 3; i++) controller->normal[i] = normal[i] / norm;
+    if (checks_unit_vector(3, normal, controller->normal) != 0) return -1;
     controller->lambda1 = lambda1;
     controller->lambda2 = lambda2;
     controller->kD = kD;

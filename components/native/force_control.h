@@ -67,11 +67,9 @@ typedef struct {
     double condition_number;
 } ForceControlOutput;
 
-/* NORM_TOLERANCE of components/checks.py: a normal must be longer than this. */
-#define FORCE_CONTROL_NORM_TOLERANCE 1e-12
 
 /* The controller of the gains (already in range: the FMU's parameter ranges); Gamma is
- * used when adaptive. 0, or -1 when |normal| <= FORCE_CONTROL_NORM_TOLERANCE. */
+ * used when adaptive. 0, or -1 when |normal| <= CHECKS_NORM_TOLERANCE. */
 int force_control_make(ForceController *controller, double lambda1, double lambda2,
                        double kD, const double normal[3], double dT, int adaptive,
                        double Gamma, double max_condition_number);

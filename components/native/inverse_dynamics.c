@@ -2,7 +2,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "condition_number.h"
+#include "singular_values.h"
 #include "dense.h"
 #include "inverse_dynamics.h"
 

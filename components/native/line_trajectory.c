@@ -2,7 +2,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "dense.h"
+#include "checks.h"
 #include "line_trajectory.h"
 
 /* Python's x**2 and x**3: libm's pow, as CPython calls it. GCC turns pow(x, 2.0) into
@@ -127,14 +127,8 @@ static double path_position(const PathProfile *profile, double t) {
 
 int line_trajectory_make(LineTrajectory *line, const double start[LINE_COORDINATES],
                          const double direction[LINE_COORDINATES], PathProfile profile) {
-    double squared;
-    dense_multiply(1, LINE_COORDINATES, direction, direction, &squared);
-    double norm = sqrt(squared);  /* numpy.linalg.norm: sqrt(u . u) */
-    if (norm <= LINE_NORM_TOLERANCE) return -1;
-    for (int i = 0; i < LINE_COORDINATES; i++) {
-        line->start[i] = start[i];
-        line->direction[i] = direction[i] / norm;
-    }
+    if (checks_unit_vector(LINE_COORDINATES, direction, line->direction) != 0) return -1;
+    for (int i = 0; i < LINE_COORDINATES; i++) line->start[i] = start[i];
     line->profile = profile;
     return 0;
 }

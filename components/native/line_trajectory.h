@@ -14,8 +14,6 @@
 
 #define LINE_COORDINATES 3       /* task coordinates of the line */
 #define LINE_MAX_COEFFICIENTS 12 /* MAX_COEFFICIENTS: most coefficients of a polynomial */
-/* NORM_TOLERANCE of components/checks.py: a direction must be longer than this. */
-#define LINE_NORM_TOLERANCE 1e-12
 
 enum ProfileKind { CUBIC_PROFILE, TRAPEZOIDAL_PROFILE, POLYNOMIAL_PROFILE };
 

@@ -4,6 +4,7 @@
 #include <stdio.h>
 
 #include "block.h"
+#include "checks.h"
 #include "dense.h"
 #include "virtual_energy.h"
 
@@ -13,7 +14,7 @@ static int finite_vector(int n, const double *value, const char *label, char *er
     for (int i = 0; i < n; i++)
         if (!isfinite(value[i])) {
             char list[200];
-            block_list_repr(n, value, list, sizeof list);
+            checks_list(n, value, block_repr, list, sizeof list);
             snprintf(error, size, "%s = %s is out of range: all components must be finite",
                      label, list);
             return -1;

@@ -60,14 +60,20 @@ int block_invalid(Block *block, const char *format, ...) {
     return -1;
 }
 
+int block_model_error(Block *block, const char *message) {
+    char context[1024];
+    block_context(block, context, sizeof context);
+    return block_invalid(block, "%s (%s)", message, context);
+}
+
 int block_value_error(Block *block, const char *format, ...) {
-    char message[900], context[1024];
+    char message[920] = "ValueError: ";
+    const size_t prefix = strlen(message);
     va_list arguments;
     va_start(arguments, format);
-    vsnprintf(message, sizeof message, format, arguments);
+    vsnprintf(message + prefix, sizeof message - prefix, format, arguments);
     va_end(arguments);
-    block_context(block, context, sizeof context);
-    return block_invalid(block, "ValueError: %s (%s)", message, context);
+    return block_model_error(block, message);
 }
 
 void block_repr(double value, char *out, size_t size) {
@@ -94,16 +100,6 @@ int block_finite_inputs(Block *block, const char *const names[], size_t count,
         }
     }
     return 0;
-}
-
-void block_list_repr(int n, const double *values, char *out, size_t size) {
-    size_t used = (size_t)snprintf(out, size, "[");
-    for (int i = 0; i < n && used < size; i++) {
-        char value[40];
-        block_repr(values[i], value, sizeof value);
-        used += (size_t)snprintf(out + used, size - used, "%s%s", i ? ", " : "", value);
-    }
-    if (used < size) snprintf(out + used, size - used, "]");
 }
 
 /* Dragon4's unique digits of x (numpy's format_float_positional or _scientific) cut off
@@ -179,6 +175,17 @@ void block_array_str(int n, const double *values, char *out, size_t size) {
         }
     }
     if (used < size) snprintf(out + used, size - used, "]");
+}
+
+int block_finite_vector(Block *block, const char *name, int size, double *out) {
+    block_vector(block, name, size, out);
+    for (int i = 0; i < size; i++)
+        if (!isfinite(out[i])) {
+            char text[48 * 8];
+            block_array_str(size, out, text, sizeof text);
+            return block_invalid(block, "input %s = %s is not finite", name, text);
+        }
+    return 0;
 }
 
 void block_text_repr(const char *text, char *out, size_t size) {

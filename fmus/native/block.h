@@ -91,6 +91,11 @@ int block_finite_inputs(Block *block, const char *const names[], size_t count,
 void block_vector(const Block *block, const char *name, int size, double *out);
 void block_set_vector(Block *block, const char *name, int size, const double *values);
 
+/* The input vector ``name`` (block_vector) into ``out``, refusing NaN and Inf as
+ * fmus/block.py's finite_input of a vector does ("input x = [0.8 nan] is not finite", the
+ * vector as numpy's str(), block_array_str). Returns 0, or -1 with the error reported. */
+int block_finite_vector(Block *block, const char *name, int size, double *out);
+
 /* The position in its choices of the string parameter ``name`` (valid once the
  * parameters are checked, that is in build and after), and its text. */
 int block_choice(const Block *block, const char *name);
@@ -104,15 +109,17 @@ int block_check_sample_time(Block *block, double h, const char *name, const char
  * the FMI layer logs with status Error. Returns -1 for ``return block_invalid(...)``. */
 int block_invalid(Block *block, const char *format, ...);
 
-/* A ValueError the model raises in its own terms (fmus/block.py, _fail): reported as
+/* An error the model raises in its own terms (fmus/block.py, _fail and _context):
+ * reported as "<message> (<block_context>)", the message with its class name
+ * ("LinAlgError: Singular matrix"). Returns -1. */
+int block_model_error(Block *block, const char *message);
+
+/* A ValueError the model raises (block_model_error): reported as
  * "ValueError: <message> (<block_context>)". Returns -1. */
 int block_value_error(Block *block, const char *format, ...);
 
 /* ``value`` as Python's repr() writes a float (the messages of the Python build). */
 void block_repr(double value, char *out, size_t size);
-
-/* ``values`` as Python's repr() writes a list of floats (numpy's tolist() in a message). */
-void block_list_repr(int n, const double *values, char *out, size_t size);
 
 /* ``values`` (n >= 1) as numpy's str() writes a float array (the messages of
  * CosimBlock.finite_input for a vector): the default print options (precision 8, floatmode

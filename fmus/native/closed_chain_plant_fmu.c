@@ -45,7 +45,7 @@ static int build(Block *block) {
     }
     if (mechanism_inverse_kinematics(&plant->mechanism, x0, plant->eta, block_repr, error,
                                      sizeof error) != 0)
-        return ports_model_error(block, error);
+        return block_model_error(block, error);
     memset(plant->eta_d, 0, sizeof plant->eta_d);
     return 0;
 }
@@ -70,16 +70,16 @@ static int advance(Block *block, double t, double h) {
     double force[3], rate[3], eta[MECHANISM_MAX_JOINTS], eta_d[MECHANISM_MAX_JOINTS];
     char name[16], forces[256];
     for (int k = 0; k < kind->actuators; k++)
-        if (ports_finite_input(block, ports_actuator_names(kind)[k], &force[k]) != 0) return -1;
+        if (block_finite_inputs(block, &ports_actuator_names(kind)[k], 1, &force[k]) != 0) return -1;
     for (int k = 0; k < kind->actuators; k++) {
         snprintf(name, sizeof name, "%s_dot", ports_actuator_names(kind)[k]);
-        if (ports_finite_input(block, name, &rate[k]) != 0) return -1;
+        if (block_finite_inputs(block, (const char *const[]){name}, 1, &rate[k]) != 0) return -1;
     }
     memcpy(eta, plant->eta, sizeof eta);
     memcpy(eta_d, plant->eta_d, sizeof eta_d);
     if (constrained_step(m, eta, eta_d, h, force, rate,
                          (int)block_value(block, "substeps")) != 0)
-        return ports_model_error(block, "LinAlgError: Singular matrix");
+        return block_model_error(block, "LinAlgError: Singular matrix");
     int finite = 1;
     double fastest = 0.0, max_speed = block_value(block, "max_speed");
     for (int i = 0; i < kind->joints; i++) {
@@ -135,7 +135,7 @@ static int compute_outputs(Block *block) {
     static const char *const TASK[3][2] = {{"x_P", "v_xP"}, {"y_P", "v_yP"},
                                            {"phi_P", "omega_P"}};
     for (int k = 0; k < 4; k++)
-        if (ports_finite_input(block, PORT_ACTUATORS[k], &value) != 0) return -1;
+        if (block_finite_inputs(block, &PORT_ACTUATORS[k], 1, &value) != 0) return -1;
     for (int i = 0; i < 6; i++) {
         snprintf(name, sizeof name, "%s_dot", JOINTS[i]);
         block_set(block, JOINTS[i], 0.0);

@@ -6,38 +6,28 @@
 #include <stdio.h>
 
 #include "block.h"
+#include "checks.h"
 #include "compliant_surface.h"
 #include "CompliantSurface_variables.h"
 
-static int vector(const Block *block, const char *name, double out[3]) {
-    char element[32];
-    for (int i = 0; i < 3; i++) {
-        snprintf(element, sizeof element, "%s[%d]", name, i + 1);
-        out[i] = block_value(block, element);
-    }
-    return isfinite(out[0]) && isfinite(out[1]) && isfinite(out[2]);
-}
-
 static int build(Block *block) {
     double normal[3], rest_point[3];
-    vector(block, "n", normal);
-    vector(block, "x_o", rest_point);
+    block_vector(block, "n", 3, normal);
+    block_vector(block, "x_o", 3, rest_point);
     if (compliant_surface_make(block->state, block_value(block, "k"), normal, rest_point,
                                block_value(block, "damping")) != 0) {
-        char n[3][40], context[1024];
-        for (int i = 0; i < 3; i++) block_repr(normal[i], n[i], sizeof n[i]);
-        block_context(block, context, sizeof context);
-        return block_invalid(block, "ValueError: normal n = [%s, %s, %s] is out of range: its "
-                             "norm must be > %g (%s)", n[0], n[1], n[2],
-                             COMPLIANT_SURFACE_NORM_TOLERANCE, context);
+        char n[3 * 40];
+        checks_list(3, normal, block_repr, n, sizeof n);
+        return block_value_error(block, "normal n = %s is out of range: its norm must be > %g",
+                                 n, CHECKS_NORM_TOLERANCE);
     }
     return 0;
 }
 
 static int compute_outputs(Block *block) {
     double x[3], v[3];
-    if (!vector(block, "x", x)) return block_invalid(block, "input x is not finite");
-    if (!vector(block, "v", v)) return block_invalid(block, "input v is not finite");
+    if (block_finite_vector(block, "x", 3, x) != 0) return -1;
+    if (block_finite_vector(block, "v", 3, v) != 0) return -1;
     Contact contact = compliant_surface_contact(block->state, x, v);
     block_set(block, "f[1]", contact.force[0]);
     block_set(block, "f[2]", contact.force[1]);

@@ -56,11 +56,7 @@ static int build(Block *block) {
 
 /* fmus/block.py, finite_input("tau"). */
 static int torque(Block *block, double *tau) {
-    *tau = block_value(block, "tau");
-    if (isfinite(*tau)) return 0;
-    char text[40];
-    block_repr(*tau, text, sizeof text);
-    return block_invalid(block, "input tau = %s is not finite", text);
+    return block_finite_inputs(block, (const char *const[]){"tau"}, 1, tau);
 }
 
 /* A number as Python's format spec ``.<digits>g`` writes it (NaN without a sign). */

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 
 #include "block.h"
+#include "checks.h"
 #include "line_trajectory.h"
 #include "virtual_energy.h"
 #include "LineTrajectory_variables.h"
@@ -60,9 +61,9 @@ static int build(Block *block) {
     block_vector(block, "direction", LINE_COORDINATES, u);
     if (line_trajectory_make(&source->trajectory, start, u, profile) != 0) {
         char list[200];
-        block_list_repr(LINE_COORDINATES, u, list, sizeof list);
+        checks_list(LINE_COORDINATES, u, block_repr, list, sizeof list);
         return block_value_error(block, "direction u = %s is out of range: its norm must be > "
-                                 "%g", list, LINE_NORM_TOLERANCE);
+                                 "%g", list, CHECKS_NORM_TOLERANCE);
     }
     virtual_energy_meter_make(&source->meter);
     return 0;
@@ -70,14 +71,7 @@ static int build(Block *block) {
 
 /* CosimBlock.finite_input("f_fb", 3). */
 static int feedback(Block *block, double f_fb[LINE_COORDINATES]) {
-    block_vector(block, "f_fb", LINE_COORDINATES, f_fb);
-    for (int i = 0; i < LINE_COORDINATES; i++)
-        if (!isfinite(f_fb[i])) {
-            char text[200];
-            block_array_str(LINE_COORDINATES, f_fb, text, sizeof text);
-            return block_invalid(block, "input f_fb = %s is not finite", text);
-        }
-    return 0;
+    return block_finite_vector(block, "f_fb", LINE_COORDINATES, f_fb);
 }
 
 static int compute_outputs(Block *block) {

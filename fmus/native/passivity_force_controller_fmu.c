@@ -11,10 +11,11 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "block.h"
 #include "arm_force_control.h"
 #include "arm_inverse_kinematics.h"
 #include "arm_payload.h"
-#include "block_ports.h"
+#include "checks.h"
 #include "PassivityForceController_variables.h"
 
 typedef struct {
@@ -33,15 +34,15 @@ static int build(Block *block) {
     double inertia[3], theta[ARM_PAYLOAD_PARAMETERS], normal[3];
     const double com[3] = {0.0, 0.0, 0.0};
     char error[1024], message[1100];
-    ports_vector(block, "payload_inertia", 3, inertia);
+    block_vector(block, "payload_inertia", 3, inertia);
     if (arm_payload_parameters(block_value(block, "payload_mass"), com, inertia, theta,
                                block_repr, error, sizeof error) != 0) {
         snprintf(message, sizeof message, "ValueError: %s", error);
-        return ports_model_error(block, message);
+        return block_model_error(block, message);
     }
     const char *mode = block_text(block, "payload_mode");
     const int adaptive = strcmp(mode, "adaptive") == 0;
-    ports_vector(block, "n", 3, normal);
+    block_vector(block, "n", 3, normal);
     if (force_control_make(&c->controller, block_value(block, "lambda1"),
                            block_value(block, "lambda2"), block_value(block, "kD"), normal,
                            block_value(block, "dT"), adaptive, block_value(block, "Gamma"),
@@ -49,8 +50,8 @@ static int build(Block *block) {
         char shown[160];
         checks_list(3, normal, block_repr, shown, sizeof shown);
         snprintf(message, sizeof message, "ValueError: plane normal n = %s is out of range: "
-                 "its norm must be > %g", shown, FORCE_CONTROL_NORM_TOLERANCE);
-        return ports_model_error(block, message);
+                 "its norm must be > %g", shown, CHECKS_NORM_TOLERANCE);
+        return block_model_error(block, message);
     }
     arm_model_default_parameters(&parameters);
     arm_model_make(&c->links, &parameters, NULL);
@@ -65,15 +66,12 @@ static int compute_outputs(Block *block) {
     double values[6][3], q_d[3], fd;
     char error[1024], message[1100];
     for (int i = 0; i < 6; i++)
-        if (ports_finite_input(block, INPUTS[i], 3, values[i]) != 0) return -1;
+        if (block_finite_vector(block, INPUTS[i], 3, values[i]) != 0) return -1;
     /* the desired pose must be reachable (and not at a kinematic singularity) */
     if (arm_inverse_kinematics(&c->links, values[3], c->controller.max_condition_number, q_d,
                                block_repr, error, sizeof error) != 0)
         return block_invalid(block, "input x_d at t = %.6g s: %s", block->time, error);
-    fd = block_value(block, "f_d");
-    if (!isfinite(fd))
-        return block_invalid(block, "input f_d = %s is not finite",
-                             isnan(fd) ? "nan" : fd > 0 ? "inf" : "-inf");
+    if (block_finite_inputs(block, (const char *const[]){"f_d"}, 1, &fd) != 0) return -1;
     ForceControlArm arm = arm_force_control(&c->links);
     ForceControlOutput output;
     if (force_control_evaluate(&c->controller, &arm, &c->state, values[0], values[1],
@@ -84,13 +82,13 @@ static int compute_outputs(Block *block) {
         snprintf(message, sizeof message, "ValueError: Jacobian condition number %g at q = "
                  "%s rad is out of range: the pose is (near) singular, the bound is %g",
                  output.condition_number, q, c->controller.max_condition_number);
-        return ports_model_error(block, message);
+        return block_model_error(block, message);
     }
-    ports_set_vector(block, "tau", 3, output.tau);
-    ports_set_vector(block, "e", 3, output.e);
-    ports_set_vector(block, "Dx", 3, output.Dx);
-    ports_set_vector(block, "Df", 3, output.Df);
-    ports_set_vector(block, "theta_hat", ARM_PAYLOAD_PARAMETERS, output.theta_hat);
+    block_set_vector(block, "tau", 3, output.tau);
+    block_set_vector(block, "e", 3, output.e);
+    block_set_vector(block, "Dx", 3, output.Dx);
+    block_set_vector(block, "Df", 3, output.Df);
+    block_set_vector(block, "theta_hat", ARM_PAYLOAD_PARAMETERS, output.theta_hat);
     return 0;
 }
 

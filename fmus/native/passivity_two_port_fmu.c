@@ -30,14 +30,7 @@ static int build(Block *block) {
 static int compute_outputs(Block *block) {
     TwoPort *two_port = block->state;
     double u[4];
-    for (int i = 0; i < 4; i++) {
-        u[i] = block_value(block, INPUTS[i]);
-        if (!isfinite(u[i])) {
-            char text[40];
-            block_repr(u[i], text, sizeof text);
-            return block_invalid(block, "input %s = %s is not finite", INPUTS[i], text);
-        }
-    }
+    if (block_finite_inputs(block, INPUTS, 4, u) != 0) return -1;
     two_port->after = two_port->before;
     TwoPortSample s = two_port_passivity_step(&two_port->after, u[0], u[1], u[2], u[3]);
     int on = strcmp(block_text(block, "pc"), "on") == 0;

@@ -11,11 +11,7 @@
 
 /* CosimBlock.finite_input("f_fb"): the input, or an error in the Python build's words. */
 static int feedback(Block *block, double *f_fb) {
-    *f_fb = block_value(block, "f_fb");
-    if (isfinite(*f_fb)) return 0;
-    char text[40];
-    block_repr(*f_fb, text, sizeof text);
-    return block_invalid(block, "input f_fb = %s is not finite", text);
+    return block_finite_inputs(block, (const char *const[]){"f_fb"}, 1, f_fb);
 }
 
 static int build(Block *block) {

@@ -14,7 +14,6 @@
 #include "block.h"
 #include "closed_chain_ports.h"
 #include "inverse_dynamics.h"
-#include "numpy_text.h"
 #include "SingularityRobustID_variables.h"
 
 typedef struct {
@@ -41,16 +40,7 @@ static int build(Block *block) {
 /* _task: the input vector ``name`` (finite_input), for the 2-RPR with the platform's
  * orientation phi (x_d) or 0 appended. */
 static int task(Block *block, const MechanismKind *kind, int level, double *x) {
-    char element[16];
-    for (int i = 0; i < 2; i++) {
-        snprintf(element, sizeof element, "%s[%d]", DESIRED[level], i + 1);
-        x[i] = block_value(block, element);
-    }
-    if (!isfinite(x[0]) || !isfinite(x[1])) {
-        char text[128];
-        numpy_array_str(x, 2, text, sizeof text);
-        return block_invalid(block, "input %s = %s is not finite", DESIRED[level], text);
-    }
+    if (block_finite_vector(block, DESIRED[level], 2, x) != 0) return -1;
     if (kind->actuators == 3) x[2] = level == 0 ? block_value(block, "phi") : 0.0;
     return 0;
 }
@@ -99,7 +89,7 @@ static int compute_outputs(Block *block) {
     double *const solved[4] = {motion[0], motion[1], motion[2], motion[3]};
     if (mechanism_inverse_motion(m, desired, id->has_guess ? id->guess : NULL, solved,
                                  block_repr, error, sizeof error) != 0)
-        return ports_model_error(block, error);
+        return block_model_error(block, error);
     InverseDynamicsResult r;
     const double *const given[4] = {motion[0], motion[1], motion[2], motion[3]};
     inverse_dynamics(m, given, block_value(block, "eps"),

@@ -43,12 +43,14 @@ COMPONENTS_NATIVE_DIR = FMUS_DIR.parent / "components" / "native"
 #: The FMUs with a native model: identifier -> (FMU file of fmus/native, model files of
 #: components/native, without the extension).
 NATIVE = {
-    "CompliantSurface": ("compliant_surface_fmu", ["compliant_surface"]),
+    "CompliantSurface": ("compliant_surface_fmu", ["compliant_surface", "checks"]),
     "FlexibleLinkPlant": ("flexible_link_plant_fmu", [
         "flexible_link", "dense", "bracketed_root", "gauss_legendre", "null_vector",
         "symmetric_eigen", "matrix_exponential"]),
-    "SineTrajectory": ("sine_trajectory_fmu", ["sine_trajectory", "virtual_energy", "dense"]),
-    "LineTrajectory": ("line_trajectory_fmu", ["line_trajectory", "virtual_energy", "dense"]),
+    "SineTrajectory": ("sine_trajectory_fmu", ["sine_trajectory", "virtual_energy", "checks",
+                                               "dense"]),
+    "LineTrajectory": ("line_trajectory_fmu", ["line_trajectory", "virtual_energy", "checks",
+                                               "dense"]),
     "TipPDController": ("tip_pd_fmu", ["tip_pd"]),
     "HubPDController": ("hub_pd_fmu", ["hub_pd"]),
     "PassivityTwoPort": ("passivity_two_port_fmu", ["passivity"]),
@@ -58,15 +60,15 @@ NATIVE = {
                                                     "checks", "dense"]),
     "AnthropomorphicArm": ("anthropomorphic_arm_fmu", ["arm_model", "arm_generated", "arm_payload",
                                                        "arm_inverse_kinematics", "python_hypot",
-                                                       "arm_integrator", "block_ports", "checks",
+                                                       "arm_integrator", "checks",
                                                        "dense", "singular_values"]),
     "PassivityForceController": ("passivity_force_controller_fmu", [
         "force_control", "arm_force_control", "arm_model", "arm_generated", "arm_payload",
-        "arm_inverse_kinematics", "python_hypot", "block_ports", "checks", "dense",
+        "arm_inverse_kinematics", "python_hypot", "checks", "dense",
         "singular_values"]),
     "SingularityRobustID": ("singularity_robust_id_fmu", ["inverse_dynamics", "closed_chain_mechanism",
-                                                          "closed_chain_ports", "condition_number",
-                                                          "numpy_text", "two_rpr_generated",
+                                                          "closed_chain_ports", "singular_values",
+                                                          "two_rpr_generated",
                                                           "five_bar_generated", "checks", "dense"]),
 }
 #: The runtime of fmus/native every native FMU compiles, and its FMI layer per version.

@@ -300,15 +300,15 @@ def test_failed_steps_log_the_python_builds_messages(native_builds, parameters, 
 
 
 def test_non_finite_inputs_fail_the_step(native_builds):
-    """A NaN torque fails both builds' step, naming the input (the Python build also
-    prints the vector, as numpy does)."""
+    """A NaN torque fails both builds' step, naming the input and printing the vector as
+    numpy does (block_finite_vector)."""
     u = forcing(20, 2e-3, Payload())
     u[5:, 1] = np.nan
     python, native = native_builds["AnthropomorphicArm"]
     expected = step_errors(python, {}, u, 2e-3)
     got = step_errors(native, {}, u, 2e-3)
     assert "input tau = [" in expected[0] and expected[0].endswith("] is not finite")
-    assert got == [expected[0][:expected[0].index(" = [")] + " is not finite"]
+    assert got == expected[:1]
 
 
 def test_a_saved_state_restores_the_run_bit_for_bit(native_builds):

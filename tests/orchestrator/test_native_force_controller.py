@@ -20,7 +20,8 @@ from components.force_control import PassivityForceController
 from orchestrator.build.host_loader import compiler
 
 NATIVE = Path(__file__).resolve().parents[2] / "components" / "native"
-SOURCES = [NATIVE / f"{name}.c" for name in ("force_control", "dense", "singular_values")]
+SOURCES = [NATIVE / f"{name}.c" for name in ("force_control", "checks", "dense",
+                                                    "singular_values")]
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 #: Measured agreement (numpy's BLAS products and the C sums of three or ten products may
 #: round differently in the last place); the issue asks 1e-9 relative.

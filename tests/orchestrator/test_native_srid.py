@@ -1,6 +1,6 @@
 """The native twin of SingularityRobustID (issue 17): Ider's singularity-robust inverse
 dynamics in C (components/native/inverse_dynamics.c, the inverse kinematics to jerk level
-of closed_chain_mechanism.c, the condition number of condition_number.c) against the
+of closed_chain_mechanism.c, the condition number of singular_values.c) against the
 pythonfmu build, over runs through the band of the modified equation, its messages, and
 the ider scenarios with both native closed-chain FMUs."""
 from __future__ import annotations
@@ -26,16 +26,17 @@ from orchestrator.scenarios.ider import FIVE_BAR, TWO_RPR, direction
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 CASES = {"2rpr": TWO_RPR, "fivebar": FIVE_BAR}
 NATIVE = Path(__file__).resolve().parents[2] / "components" / "native"
+RUNTIME = Path(__file__).resolve().parents[2] / "fmus" / "native"
 
 
 @pytest.fixture(scope="module")
 def library(tmp_path_factory):
-    """condition_number.c and numpy_text.c, for ctypes."""
+    """singular_values.c (the condition number) and fmus/native/block.c (block_array_str),
+    for ctypes."""
     path = tmp_path_factory.mktemp("srid") / "srid.so"
     subprocess.run([compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra",
-                    "-Werror", "-o", str(path)]
-                   + [str(NATIVE / f"{s}.c") for s in ("condition_number", "numpy_text")]
-                   + ["-lm"], check=True)
+                    "-Werror", "-o", str(path), str(NATIVE / "singular_values.c"),
+                    str(RUNTIME / "block.c"), "-lm"], check=True)
     library = ctypes.CDLL(str(path))
     library.condition_number.restype = ctypes.c_double
     return library
@@ -68,7 +69,7 @@ def test_condition_number_is_numpys(library):
     assert library.condition_number(2, singular.ctypes.data_as(ctypes.c_void_p)) == math.inf
 
 
-def test_numpy_text_is_numpys_str(library):
+def test_block_array_str_is_numpys_str(library):
     """str() of 2-vectors with nan, inf, -inf, zeros, integers, long fractions, tiny and
     huge values (positional and scientific, the padding to one width): 3000 random ones."""
     rng = np.random.default_rng(23)
@@ -78,7 +79,7 @@ def test_numpy_text_is_numpys_str(library):
     for _ in range(3000):
         values = np.array([rng.choice(pool()), rng.choice(pool())])
         out = ctypes.create_string_buffer(256)
-        library.numpy_array_str(values.ctypes.data_as(ctypes.c_void_p), 2, out, len(out))
+        library.block_array_str(2, values.ctypes.data_as(ctypes.c_void_p), out, len(out))
         assert out.value.decode() == str(values)
 
 
