@@ -220,24 +220,13 @@ int mechanism_stroke_violations(const ClosedChainMechanism *m, const double *eta
 }
 
 /* ------------------------------------------------------------------ inverse kinematics */
-/* "[x1, x2, ...]" with repr (a list of floats as Python prints it). */
-static void repr_list(const double *x, int count, Repr repr, char *out, size_t size) {
-    size_t used = (size_t)snprintf(out, size, "[");
-    for (int i = 0; i < count && used < size; i++) {
-        char text[40];
-        repr(x[i], text, sizeof text);
-        used += (size_t)snprintf(out + used, size - used, "%s%s", i ? ", " : "", text);
-    }
-    if (used < size) snprintf(out + used, size - used, "]");
-}
-
 /* TwoRPR._check_stroke: the first leg outside its stroke. */
 static int two_rpr_check_stroke(const ClosedChainMechanism *m, const double *eta,
                                 const double *x, Repr repr, char *error, size_t size) {
     int first = 0;
     if (mechanism_stroke_violations(m, eta, &first) == 0) return 0;
     char pose[160];
-    repr_list(x, 3, repr, pose, sizeof pose);
+    checks_list(3, x, repr, pose, sizeof pose);
     snprintf(error, size, "WorkspaceError: task pose x = %s is outside the workspace of the "
              "%s: it needs %s = %g m, the legs allow %g < zeta <= %g m", pose, m->kind->name,
              m->kind->joint_names[first], eta[first], m->p[ZETA_MIN], m->p[ZETA_MAX]);
@@ -265,7 +254,7 @@ static int five_bar_arm(const ClosedChainMechanism *m, const double *x, double b
                        / (2.0 * proximal * distal);
     if (!(fabs(cos_elbow) < 1.0 - BOUNDARY_TOLERANCE)) {
         char pose[100];
-        repr_list(x, 2, repr, pose, sizeof pose);
+        checks_list(2, x, repr, pose, sizeof pose);
         snprintf(error, size, "WorkspaceError: task pose x = %s is %s the workspace of the %s: "
                  "the %s arm cannot reach it (distance %.6g m, reach [%g, %g] m)", pose,
                  fabs(cos_elbow) <= 1.0 ? "at the boundary of" : "outside", m->kind->name,
@@ -318,7 +307,7 @@ int mechanism_inverse_motion(const ClosedChainMechanism *m, const double *const 
                                     : five_bar_initial_guess(m, x, eta, repr, error, size)) != 0) {
         return -1;
     }
-    repr_list(x, n, repr, pose, sizeof pose);
+    checks_list(n, x, repr, pose, sizeof pose);
     int finite = 1, iteration;
     for (iteration = 0; iteration < IK_ITERATIONS; iteration++) {
         worst = residual(m, eta, x, r);
