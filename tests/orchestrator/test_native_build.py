@@ -18,7 +18,7 @@ from orchestrator.build.native_build import GENERATION_TOOL, NATIVE, PLATFORMS
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
 
-from native_support import described, drive, logged_errors, own_callbacks
+from native_support import described, drive, logged_errors, own_callbacks, step_errors
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 #: Measured agreement of the two builds (numpy's dot and the C sum of three products
@@ -91,6 +91,15 @@ BAD_PARAMETERS = [{"k": -1.0}, {"x_o[2]": float("inf")}, {"damping": float("nan"
 def test_bad_parameters_get_the_pythonfmu_builds_message(native_builds, values):
     python, native = (logged_errors(path, values) for path in native_builds["CompliantSurface"])
     assert python and native == python
+
+
+@pytest.mark.parametrize("row", [[0.1, np.nan, 0.3, 0.0, 0.0, 0.0],
+                                 [0.1, 0.2, 0.3, 0.0, np.inf, -np.inf]])
+def test_a_non_finite_input_gets_the_pythonfmu_builds_message(native_builds, row):
+    """The input named and its vector as numpy prints it (block_finite_vector)."""
+    python, native = (step_errors(path, {}, np.array([row] * 2))
+                      for path in native_builds["CompliantSurface"])
+    assert "is not finite" in python[0] and native == python
 
 
 def test_a_host_with_no_environment_runs_it(native_builds, tmp_path):
