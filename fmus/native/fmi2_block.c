@@ -208,11 +208,7 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
 
 /* ------------------------------------------------------------------ saved state */
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    void *bytes = *state != NULL ? *state : malloc(instance_state_bytes());
-    if (bytes == NULL) return refuse(c, "fmi2GetFMUstate", "out of memory");
-    instance_save(core(c), bytes);
-    *state = bytes;
-    return fmi2OK;
+    return status(instance_get_state(core(c), "fmi2GetFMUstate", state));
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
@@ -221,10 +217,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
     (void)c;
-    if (state != NULL) {
-        free(*state);
-        *state = NULL;
-    }
+    instance_free_state(state);
     return fmi2OK;
 }
 
@@ -234,23 +227,12 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_
     return fmi2OK;
 }
 
-fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[],
-                                 size_t size) {
-    if (size < instance_state_bytes())
-        return refuse(c, "fmi2SerializeFMUstate", "the buffer is too small");
-    memcpy(bytes, state, instance_state_bytes());
-    return fmi2OK;
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
+    return status(instance_serialize_state(core(c), "fmi2SerializeFMUstate", state, bytes, size));
 }
 
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,
-                                   fmi2FMUstate *state) {
-    if (size != instance_state_bytes())
-        return refuse(c, "fmi2DeSerializeFMUstate", "the bytes are no state of this FMU");
-    void *copy = malloc(size);
-    if (copy == NULL) return refuse(c, "fmi2DeSerializeFMUstate", "out of memory");
-    memcpy(copy, bytes, size);
-    *state = copy;  /* a new state: *state holds nothing of ours on entry */
-    return fmi2OK;
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state) {
+    return status(instance_deserialize_state(core(c), "fmi2DeSerializeFMUstate", bytes, size, state));
 }
 
 /* ------------------------------------------------------------------ not supported */

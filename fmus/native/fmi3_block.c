@@ -265,11 +265,7 @@ fmi3Status fmi3GetOutputDerivatives(fmi3Instance c, const fmi3ValueReference vr[
 
 /* ------------------------------------------------------------------ saved state */
 fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState *state) {
-    void *bytes = *state != NULL ? *state : malloc(instance_state_bytes());
-    if (bytes == NULL) return refuse(c, "fmi3GetFMUState", "out of memory");
-    instance_save(core(c), bytes);
-    *state = bytes;
-    return fmi3OK;
+    return status(instance_get_state(core(c), "fmi3GetFMUState", state));
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state) {
@@ -278,10 +274,7 @@ fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state) {
 
 fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState *state) {
     (void)c;
-    if (state != NULL) {
-        free(*state);
-        *state = NULL;
-    }
+    instance_free_state(state);
     return fmi3OK;
 }
 
@@ -291,23 +284,12 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance c, fmi3FMUState state, size_t
     return fmi3OK;
 }
 
-fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState state, fmi3Byte bytes[],
-                                 size_t size) {
-    if (size < instance_state_bytes())
-        return refuse(c, "fmi3SerializeFMUState", "the buffer is too small");
-    memcpy(bytes, state, instance_state_bytes());
-    return fmi3OK;
+fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState state, fmi3Byte bytes[], size_t size) {
+    return status(instance_serialize_state(core(c), "fmi3SerializeFMUState", state, bytes, size));
 }
 
-fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte bytes[], size_t size,
-                                   fmi3FMUState *state) {
-    if (size != instance_state_bytes())
-        return refuse(c, "fmi3DeserializeFMUState", "the bytes are no state of this FMU");
-    void *copy = malloc(size);
-    if (copy == NULL) return refuse(c, "fmi3DeserializeFMUState", "out of memory");
-    memcpy(copy, bytes, size);
-    *state = copy;
-    return fmi3OK;
+fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte bytes[], size_t size, fmi3FMUState *state) {
+    return status(instance_deserialize_state(core(c), "fmi3DeserializeFMUState", bytes, size, state));
 }
 
 /* ------------------------------------------------------------------ not supported */

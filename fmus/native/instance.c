@@ -419,7 +419,7 @@ static void header_of(StateHeader *header) {
     header->state = MODEL.state_size;
 }
 
-void instance_save(const Instance *instance, void *bytes) {
+static void save(const Instance *instance, void *bytes) {
     StateHeader header;
     header_of(&header);
     header.mode = instance->mode;
@@ -456,5 +456,38 @@ int instance_restore(Instance *instance, const char *call, const void *bytes) {
     instance->stale = header.stale;
     instance->built = header.built;
     memcpy(instance->error, header.error, sizeof instance->error);
+    return 0;
+}
+
+int instance_get_state(Instance *instance, const char *call, void **state) {
+    void *bytes = *state != NULL ? *state : malloc(instance_state_bytes());
+    if (bytes == NULL) return instance_refuse(instance, call, "out of memory");
+    save(instance, bytes);
+    *state = bytes;
+    return 0;
+}
+
+void instance_free_state(void **state) {
+    if (state == NULL) return;
+    free(*state);
+    *state = NULL;
+}
+
+int instance_serialize_state(Instance *instance, const char *call, const void *state,
+                             void *bytes, size_t size) {
+    if (size < instance_state_bytes())
+        return instance_refuse(instance, call, "the buffer is too small");
+    memcpy(bytes, state, instance_state_bytes());
+    return 0;
+}
+
+int instance_deserialize_state(Instance *instance, const char *call, const void *bytes,
+                               size_t size, void **state) {
+    if (size != instance_state_bytes())
+        return instance_refuse(instance, call, "the bytes are no state of this FMU");
+    void *copy = malloc(size);
+    if (copy == NULL) return instance_refuse(instance, call, "out of memory");
+    memcpy(copy, bytes, size);
+    *state = copy;  /* a new state: *state holds nothing of ours on entry */
     return 0;
 }

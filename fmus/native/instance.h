@@ -82,9 +82,17 @@ int instance_no_variables(Instance *instance, const char *call, const char *noun
  * the previous one ended, and after an earlier failure. */
 int instance_step(Instance *instance, double t, double h);
 
-/* Saved state: one block of instance_state_bytes() bytes, also its serialized form. */
+/* Saved state: one block of instance_state_bytes() bytes, also its serialized form. The
+ * FMI calls of it: the state saved into *state (allocated if NULL), restored, freed,
+ * serialized into ``size`` bytes, deserialized into a new *state; each 0 or -1 with the
+ * refusal logged naming ``call``. */
 size_t instance_state_bytes(void);
-void instance_save(const Instance *instance, void *bytes);
+int instance_get_state(Instance *instance, const char *call, void **state);
 int instance_restore(Instance *instance, const char *call, const void *bytes);
+void instance_free_state(void **state);
+int instance_serialize_state(Instance *instance, const char *call, const void *state,
+                             void *bytes, size_t size);
+int instance_deserialize_state(Instance *instance, const char *call, const void *bytes,
+                               size_t size, void **state);
 
 #endif
