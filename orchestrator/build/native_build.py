@@ -308,8 +308,8 @@ class NativeFmus(PackageFmus):
         """Which types ran as which build, for the run's notes."""
         native = sorted(n for n, b in self.resolved.items() if b == "native")
         python = sorted(n for n, b in self.resolved.items() if b == "python")
-        return (f"native build: {', '.join(native) or 'none'}; pythonfmu build (no native "
-                f"model yet): {', '.join(python) or 'none'}")
+        return f"native build: {', '.join(native) or 'none'}" + (
+            f"; pythonfmu build (no native model): {', '.join(python)}" if python else "")
 
     def __repr__(self) -> str:
         return f"NativeFmus({self.fmu_dir!r})"

@@ -66,7 +66,8 @@ def cmd_build(args) -> int:
                       report=lambda name, built: print(f"{'built  ' if built else 'current'} "
                                                         f"{native / (name + '.fmu')}"))
         missing = [name for name in identifiers() if name not in NATIVE]
-        print(f"no native model yet: {', '.join(missing)}")
+        if missing:
+            print(f"no native model: {', '.join(missing)}")
     return 0
 
 
@@ -227,7 +228,7 @@ def cmd_crosscheck(args) -> int:
             from ..core.errors import unknown_name
             raise unknown_name("scenario", name, SCENARIOS)
     out = Path(args.out or "runs/crosscheck")
-    rows = crosscheck(names, out, stop=args.stop)
+    rows = crosscheck(names, out, stop=args.stop, build=args.build)
     print(markdown_table(rows))
     print(f"wrote {out / 'crosscheck.csv'}")
     differing = [f"{r['scenario']} in {r['tool']}" for r in rows if r["status"] == "differs"]

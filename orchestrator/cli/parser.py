@@ -100,6 +100,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("scenarios", nargs="*", metavar="SCENARIO", help="default: all")
     p.add_argument("--stop", type=float, help="shorten every run to this stop time [s]")
     p.add_argument("--out", help="output folder for crosscheck.csv (default: runs/crosscheck)")
+    _add_build(p)
     p.set_defaults(func=commands.cmd_crosscheck)
     p = sub.add_parser("external-env", help="print the environment a non-Python FMI host "
                                             "needs for our FMUs (LD_PRELOAD, PYTHONPATH, ...)")

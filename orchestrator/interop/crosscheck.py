@@ -47,6 +47,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from ..build import BUILDS, fmus_of_build
 from ..core.errors import ConfigurationError, SimulationError
 from ..core.system import System, split_port
 from .compare import Series, best_shift, compare, time_rounding_samples
@@ -236,7 +237,8 @@ def _container_row(name: str, system: System, jacobi: Series, seidel: Series,
 
 
 def crosscheck_scenario(name: str, stop: Optional[float] = None,
-                        tools: Sequence[str] = TOOLS, folder=None) -> List[dict]:
+                        tools: Sequence[str] = TOOLS, folder=None,
+                        build: str = BUILDS[0]) -> List[dict]:
     """The rows of :func:`crosscheck` for one scenario.
 
     Parameters
@@ -249,6 +251,9 @@ def crosscheck_scenario(name: str, stop: Optional[float] = None,
         The tools to run, of :data:`~orchestrator.interop.tools.TOOLS`.
     folder
         Where the SSP and the tools' files go (default: a temporary folder).
+    build
+        The build of our FMU types (:data:`~orchestrator.build.BUILDS`): the SSP carries
+        it, and every tool runs it.
 
     Returns
     -------
@@ -261,6 +266,8 @@ def crosscheck_scenario(name: str, stop: Optional[float] = None,
     from ..scenarios import get
 
     system = get(name).system()
+    if build != BUILDS[0]:
+        system.resolver = fmus_of_build(build)
     variant = single_rate(system)
     if stop is not None:
         shorten(system, float(stop))
@@ -342,7 +349,8 @@ def crosscheck_scenario(name: str, stop: Optional[float] = None,
 
 def crosscheck(names: Optional[Sequence[str]] = None, out=None,
                stop: Union[None, float, Mapping[str, float]] = None,
-               tools: Sequence[str] = TOOLS, progress=None) -> List[dict]:
+               tools: Sequence[str] = TOOLS, progress=None,
+               build: str = BUILDS[0]) -> List[dict]:
     """Cross-check every scenario of ``names`` with ``tools``.
 
     Parameters
@@ -358,6 +366,8 @@ def crosscheck(names: Optional[Sequence[str]] = None, out=None,
         The tools to run, of :data:`~orchestrator.interop.tools.TOOLS`.
     progress
         ``progress(name)`` is called before each scenario.
+    build
+        The build of our FMU types the scenarios run with.
 
     Returns
     -------
@@ -380,7 +390,7 @@ def crosscheck(names: Optional[Sequence[str]] = None, out=None,
         if progress is not None:
             progress(name)
         this_stop = stop.get(name) if isinstance(stop, Mapping) else stop
-        rows += crosscheck_scenario(name, this_stop, tools)
+        rows += crosscheck_scenario(name, this_stop, tools, build=build)
     if out is not None:
         write_table(rows, Path(out) / "crosscheck.csv")
     return rows

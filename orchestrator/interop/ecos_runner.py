@@ -209,7 +209,7 @@ def ecos_executable() -> Path:
 
 
 def run_ecos_cli(ssp_path, system: System, folder, parameter_set: str = PARAMETER_SET,
-                 timeout: float = 1800.0) -> Series:
+                 timeout: float = 1800.0, environment=None) -> Series:
     """``ecos simulate`` on ``ssp_path`` in ``folder``; parses the ``<stem>.csv`` it writes.
 
     ``--stopTime`` is given as ``stop + h/2``: ecos 0.7.2 writes no row for a step whose
@@ -237,6 +237,10 @@ def run_ecos_cli(ssp_path, system: System, folder, parameter_set: str = PARAMETE
         The name of the SSD parameter set ecos applies.
     timeout
         Seconds ecos may run.
+    environment
+        The process environment of ecos (default: this one with
+        :func:`~orchestrator.interop.external_env.external_environment` put in front,
+        which the pythonfmu builds need; the native builds need none).
 
     Returns
     -------
@@ -264,7 +268,8 @@ def run_ecos_cli(ssp_path, system: System, folder, parameter_set: str = PARAMETE
                "--stepSize", repr(h), "--stopTime", repr(system.stop + 0.5 * h),
                "--parameterSet", parameter_set, "--logLevel", "debug"]
     try:
-        proc = subprocess.run(command, cwd=folder, env=merged_environment(),
+        proc = subprocess.run(command, cwd=folder,
+                              env=merged_environment() if environment is None else environment,
                               capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
         raise ToolFailed(f"ecos did not finish within {timeout} s") from None

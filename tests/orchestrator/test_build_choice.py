@@ -9,14 +9,16 @@ import fmpy
 import numpy as np
 import pytest
 
-from orchestrator.build import BUILDS, NativeFmus
+from orchestrator.build import BUILDS, NativeFmus, native_build
 from orchestrator.build.host_loader import compiler
 from orchestrator.build.native_build import GENERATION_TOOL
 from orchestrator.cli import main
+from orchestrator.core.errors import SimulationError
 from orchestrator.core.master import Master
 from orchestrator.core.recorder import read_csv
+from orchestrator.interop.limitations import shorten
 from orchestrator.io.container import build_container, run_container
-from orchestrator.scenarios import get
+from orchestrator.scenarios import SCENARIOS, get
 from orchestrator.scenarios.parameters import scenario_system
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
@@ -43,18 +45,26 @@ def test_run_with_the_native_build_gives_the_python_runs_numbers(built_fmus, tmp
     assert np.allclose(native.data, python.data, rtol=RTOL, atol=1e-15)
     assert np.abs(native["surface.f[1]"]).max() > 100.0  # the probe does touch the surface
     notes = json.loads((tmp_path / "native" / "summary.json").read_text())["notes"]
-    assert notes == ["native build: CompliantSurface; pythonfmu build (no native model "
-                     "yet): LineTrajectory"]
+    assert notes == ["native build: CompliantSurface, LineTrajectory"]
     assert "notes" not in json.loads((tmp_path / "python" / "summary.json").read_text())
 
 
 def test_the_native_build_resolves_native_files_and_a_swap_by_type_name_too(built_fmus):
     system = scenario_system(get("surface-probe"), {}, build="native")
-    assert generation_tool(system.interfaces["surface"].path) == GENERATION_TOOL
-    assert generation_tool(system.interfaces["trajectory"].path) != GENERATION_TOOL
+    assert {generation_tool(i.path) for i in system.interfaces.values()} == {GENERATION_TOOL}
     swapped = scenario_system(get("surface-probe"), {}, build="native",
                               replace=lambda s: s.replace("surface", "CompliantSurface"))
     assert generation_tool(swapped.interfaces["surface"].path) == GENERATION_TOOL
+
+
+def test_a_type_without_a_native_model_runs_its_pythonfmu_build_and_the_note_says_so(
+        built_fmus, monkeypatch):
+    monkeypatch.delitem(native_build.NATIVE, "LineTrajectory")
+    system = scenario_system(get("surface-probe"), {}, build="native")
+    assert generation_tool(system.interfaces["surface"].path) == GENERATION_TOOL
+    assert generation_tool(system.interfaces["trajectory"].path) != GENERATION_TOOL
+    assert system.notes == ["native build: CompliantSurface; pythonfmu build (no native "
+                            "model): LineTrajectory"]
 
 
 def test_native_as_fmi3_gives_the_pythonfmu3_runs_numbers(built_fmus, tmp_path):
@@ -65,7 +75,7 @@ def test_native_as_fmi3_gives_the_pythonfmu3_runs_numbers(built_fmus, tmp_path):
     assert np.allclose(native.data, python.data, rtol=RTOL, atol=1e-15)
     summary = json.loads((tmp_path / "native" / "summary.json").read_text())
     assert summary["fmi_versions"] == {"trajectory": "3.0", "surface": "3.0"}
-    assert summary["notes"][0].startswith("native build: CompliantSurface;")
+    assert summary["notes"] == ["native build: CompliantSurface, LineTrajectory"]
 
 
 def test_an_ssp_export_carries_the_native_fmus(built_fmus, tmp_path):
@@ -77,7 +87,7 @@ def test_an_ssp_export_carries_the_native_fmus(built_fmus, tmp_path):
         for name in fmus:
             archive.extract(name, tmp_path)
             tools[name] = generation_tool(tmp_path / name)
-    assert list(tools.values()).count(GENERATION_TOOL) == 1, tools  # the surface
+    assert set(tools.values()) == {GENERATION_TOOL} and len(tools) == 2, tools
     assert main(["run-ssp", str(target), "--stop", "0.2", "--quiet",
                  "--out", str(tmp_path / "run")]) == 0
 
@@ -94,7 +104,7 @@ def test_a_sweep_with_the_native_build_gives_the_python_sweeps_rows(built_fmus, 
         assert np.allclose(native.data, python.data, rtol=RTOL, atol=1e-15)
         summary = json.loads((tmp_path / "native" / "runs" / index / "summary.json")
                              .read_text())
-        assert summary["notes"][0].startswith("native build: CompliantSurface;")
+        assert summary["notes"] == ["native build: CompliantSurface, LineTrajectory"]
 
 
 @pytest.mark.slow
@@ -106,3 +116,39 @@ def test_the_fmu_container_of_native_fmus_runs_as_our_jacobi_master(built_fmus, 
     assert np.array_equal(container.time, ours.time)
     for variable in container.names:
         assert np.array_equal(container[variable], ours[variable]), variable
+
+
+#: Base steps of each scenario compared (the open-loop ider plants and the PC-held flexible
+#: link amplify last-bit differences over a whole run: docs/fmu-design.md, "Native builds").
+EQUAL_STEPS = 200
+FAST_SCENARIOS = ("surface-probe", "flexlink-pc")
+
+
+def agree(python, native) -> list:
+    """The columns where the runs differ by more than the issue's bound at some row:
+    1e-9 relative, or 1e-12 absolute near zero; with the first such row."""
+    bad = []
+    assert python.names == native.names and np.array_equal(python.time, native.time)
+    for column in python.names:
+        x, y = np.asarray(python[column], float), np.asarray(native[column], float)
+        within = (np.abs(x - y) <= 1e-9 * np.abs(x)) | (np.abs(x - y) <= 1e-12) | \
+            (np.isnan(x) & np.isnan(y))
+        if not within.all():
+            bad.append((column, int(np.argmin(within))))
+    return bad
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("name", [n if n in FAST_SCENARIOS else
+                                  pytest.param(n, marks=pytest.mark.slow)
+                                  for n in sorted(SCENARIOS)])
+def test_every_scenario_gives_the_same_numbers_with_either_build(built_fmus, name, version):
+    runs = {}
+    for build in BUILDS:
+        system = scenario_system(get(name), {}, build=build, fmi_version=version)
+        shorten(system, min(system.stop, EQUAL_STEPS * system.step))
+        try:
+            runs[build] = Master(system).run()
+        except SimulationError as error:  # flexlink-nopc and the cubic ider fail by design
+            runs[build] = error.results
+    assert agree(runs["python"], runs["native"]) == []

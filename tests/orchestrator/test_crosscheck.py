@@ -460,3 +460,42 @@ def test_every_code_is_described_and_no_other():
     assert set(DESCRIPTIONS) == set(CODES) and set(BRIEFS) <= set(CODES)
     with pytest.raises(ValueError, match="unknown reason code 'multirate'"):
         Reason("multirate")
+
+
+# ---------------------------------------------------------------- native builds
+@pytest.mark.slow
+def test_the_crosscheck_covers_the_native_builds(built_fmus, tmp_path):
+    """Every tool runs the SSP of the native builds, and its state outputs are our run of
+    its algorithm's (issue 17, item 4)."""
+    rows = crosscheck(["surface-probe", "flexlink-pc"], tmp_path, build="native",
+                      stop={"surface-probe": 0.3, "flexlink-pc": 0.5})
+    for row in rows:
+        assert row["status"] in ("ok", "not run"), (row["scenario"], row["tool"], row)
+        if row["status"] == "ok" and row["tool"] != "mcosim":
+            assert row["state_outputs"] <= TOL, (row["scenario"], row["tool"])
+    ran = {(r["scenario"], r["tool"]) for r in rows if r["status"] == "ok"}
+    assert {("surface-probe", "fmpy"), ("flexlink-pc", "fmpy"),
+            ("flexlink-pc", "fmucontainer")} <= ran
+
+
+@pytest.mark.slow
+def test_the_ecos_command_line_runs_the_native_ssp_with_no_environment_for_the_fmus(
+        built_fmus, tmp_path):
+    """No LD_PRELOAD, no PYTHONPATH: only ecos's own library folder (its libtbb) on
+    LD_LIBRARY_PATH, which ecos needs whatever FMUs it runs. The same results as with the
+    environment the cross-check gives it."""
+    from orchestrator.scenarios.parameters import scenario_system
+
+    _ecos_or_skip()
+    system = scenario_system(get("flexlink-pc"), {}, build="native")
+    shorten(system, 0.5)
+    ssp = write_ssp(system, tmp_path / "flexlink-native.ssp")
+    library = external_environment().get("LD_LIBRARY_PATH")
+    bare = {"LD_LIBRARY_PATH": library} if library else {}
+    results = {}
+    for label, env in (("bare", bare), ("merged", None)):
+        folder = tmp_path / label
+        folder.mkdir()
+        results[label] = run_ecos_cli(ssp, system, folder, environment=env)
+    assert len(results["bare"].steps) == step_count(system.stop, system.step) + 1
+    assert np.array_equal(results["bare"].data, results["merged"].data)
