@@ -31,15 +31,12 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parents[1]))
 
-from run import build_noop, fmi_floor_us, master_us_per_fmu_step  # noqa: E402
+from run import build_noop, fmi_floor_us, master_us_per_fmu_step, ours_vs_ecos  # noqa: E402
 
 from orchestrator.build import BUILDS, NativeFmus  # noqa: E402
 from orchestrator.build.native_build import build_native, runtime_sources  # noqa: E402
-from orchestrator.core.master import Master, step_count  # noqa: E402
-from orchestrator.interop.ecos_runner import import_ecospy  # noqa: E402
+from orchestrator.core.master import Master  # noqa: E402
 from orchestrator.interop.limitations import shorten  # noqa: E402
-from orchestrator.interop.tools import ToolUnavailable  # noqa: E402
-from orchestrator.io.ssp import PARAMETER_SET, write_ssp  # noqa: E402
 from orchestrator.runs.sweep import sweep  # noqa: E402
 from orchestrator.scenarios import get  # noqa: E402
 from orchestrator.scenarios.parameters import scenario_system  # noqa: E402
@@ -82,31 +79,12 @@ def realtime_factor(name: str, build: str, stop: float) -> dict:
             "realtime_factor": results.info["realtime_factor"], "native_types": native}
 
 
-def ours_vs_ecos(steps: int) -> list:
-    try:
-        ecospy = import_ecospy()
-    except ToolUnavailable as error:
-        return [{"skipped": str(error)}]
-    rows = []
-    with tempfile.TemporaryDirectory() as folder:
-        for name in ("surface-probe", "flexlink-pc"):
-            system = scenario_system(get(name), {}, build="native")
-            shorten(system, min(system.stop, steps * system.step))
-            ours = Master(system).run().info["wall_time_s"]
-            path = write_ssp(system, Path(folder) / f"{name}.ssp")
-            ecospy.EcosLib.set_log_level("warn")
-            simulation = ecospy.EcosSimulation(ssp_path=str(path), step_size=system.step)
-            try:
-                simulation.init(parameter_set=PARAMETER_SET)
-                start = time.perf_counter()
-                simulation.step(step_count(system.stop, system.step))
-                ecos = time.perf_counter() - start
-                simulation.terminate()
-            finally:
-                simulation.free()
-            rows.append({"scenario": name, "ours_s": ours, "ecos_s": ecos,
-                         "ratio": ours / ecos})
-    return rows
+def native_system(name: str, steps: int):
+    """The resolved system of scenario ``name`` with the native builds, shortened to at
+    most ``steps`` base steps."""
+    system = scenario_system(get(name), {}, build="native")
+    shorten(system, min(system.stop, steps * system.step))
+    return system
 
 
 def sweep_ratio(stop: float) -> dict:
@@ -148,7 +126,7 @@ def main(argv=None) -> int:
               f"{row['realtime_factor']:8.2f} (target >= {target:g})"
               + (f"  native: {', '.join(row['native_types'])}" if row["build"] == "native"
                  else ""))
-    figures["ours_vs_ecos"] = ours_vs_ecos(steps)
+    figures["ours_vs_ecos"] = ours_vs_ecos(steps, native_system)
     print("3. ours / ecos on the native .ssp:")
     for row in figures["ours_vs_ecos"]:
         print("   " + (row["skipped"] if "skipped" in row else

@@ -167,7 +167,10 @@ def long_run_memory(steps: int) -> dict:
             "growth_mb": samples[-1][1] - tenth, "wall_time_s": results.info["wall_time_s"]}
 
 
-def ours_vs_ecos(steps: int) -> list:
+def ours_vs_ecos(steps: int, system_of=None) -> list:
+    """Our master's wall time over ecos's on the same SSP of ``surface-probe`` and
+    ``flexlink-pc``; ``system_of(name, steps)`` makes the resolved system (default
+    :func:`scenario_system`)."""
     try:
         ecospy = import_ecospy()
     except ToolUnavailable as error:
@@ -175,7 +178,7 @@ def ours_vs_ecos(steps: int) -> list:
     rows = []
     with tempfile.TemporaryDirectory() as folder:
         for name in ("surface-probe", "flexlink-pc"):
-            system = scenario_system(name, steps)
+            system = (system_of or scenario_system)(name, steps)
             ours = Master(system).run().info["wall_time_s"]
             path = write_ssp(system, Path(folder) / f"{name}.ssp")
             ecospy.EcosLib.set_log_level("warn")
