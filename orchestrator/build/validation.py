@@ -33,10 +33,11 @@ from fmpy.validation import validate_fmu
 from ..core.archives import check_model_description
 from ..core.fmu_interface import FmuInterface
 from .fmu_build import identifiers
+from .native_build import GENERATION_TOOL
 
-#: What pythonfmu (``PythonFMU <version>``) and pythonfmu3 (``PythonFMU3 <version>``)
-#: write as the ``generationTool`` of the FMUs they build.
-OUR_GENERATION_TOOL = "PythonFMU"
+#: How the ``generationTool`` of our builds begins: pythonfmu's (``PythonFMU <version>``),
+#: pythonfmu3's (``PythonFMU3 <version>``) and our native builds'.
+OUR_GENERATION_TOOLS = ("PythonFMU", GENERATION_TOOL)
 #: The FMI versions our master runs.
 SUPPORTED_FMI_VERSIONS = ("2.0", "3.0")
 #: The binaries folder fmpy loads an FMU's shared library from, by FMI version.
@@ -141,9 +142,10 @@ def _model_identifier(md) -> str:
 
 def is_ours(md) -> bool:
     """Did this package build the FMU of model description ``md``? Its ``generationTool``
-    is pythonfmu's or pythonfmu3's and its model identifier is one of our FMU types (an
-    FMU someone else built with pythonfmu is not ours, nor is a C FMU named like ours)."""
-    return ((md.generationTool or "").startswith(OUR_GENERATION_TOOL)
+    is pythonfmu's, pythonfmu3's or our native build's and its model identifier is one of
+    our FMU types (an FMU someone else built with pythonfmu is not ours, nor is a C FMU
+    named like ours)."""
+    return ((md.generationTool or "").startswith(OUR_GENERATION_TOOLS)
             and _model_identifier(md) in identifiers())
 
 

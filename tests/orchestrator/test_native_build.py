@@ -231,3 +231,20 @@ def test_a_saved_state_restores_bit_for_bit_also_serialized_into_a_new_instance(
     other.terminate()
     other.freeInstance()
     assert errors == []
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_validate_passes_the_native_builds_as_ours(native_builds, native_builds3, version,
+                                                   tmp_path, capsys):
+    """fmpy's validation, fmutool -check (where installed) and our conventions, with the
+    native builds recognised as ours."""
+    from orchestrator.cli import main
+
+    folder = tmp_path / "native"
+    folder.mkdir()
+    for name, (_, native) in (native_builds if version == 2 else native_builds3).items():
+        (folder / f"{name}.fmu").write_bytes(native.read_bytes())
+    assert main(["validate", "--dir", str(folder)]) == 0
+    out = capsys.readouterr().out
+    assert out.count(f"FMI {version}.0, ours: {GENERATION_TOOL}") == len(NATIVE)
+    assert f"{len(NATIVE)} FMUs checked" in out and "conventions" in out and "0 problems" in out
