@@ -12,6 +12,8 @@ with the FMU's messages.
 from __future__ import annotations
 
 import atexit
+import ctypes
+import os
 import shutil
 import tempfile
 from ctypes import byref, c_bool, c_double, c_int, c_uint
@@ -129,10 +131,16 @@ def finalize_pythonfmu_first(library) -> None:
     double-linked list"; see orchestrator/build/native/loader_common.h, which does the
     same for our FMUs in any host). Python's exit handlers run before the C library's."""
     finalize = getattr(library, "finalizePythonInterpreter", None)
-    if finalize is not None and library._name not in _FINALIZED_AT_EXIT:
-        _FINALIZED_AT_EXIT.add(library._name)
-        finalize.restype = None
-        atexit.register(finalize)
+    if finalize is None or library._name in _FINALIZED_AT_EXIT or \
+            not hasattr(os, "RTLD_NODELETE"):
+        return
+    try:  # kept loaded until exit, so that the handler's function is still there
+        ctypes.CDLL(library._name, mode=os.RTLD_NOW | os.RTLD_NOLOAD | os.RTLD_NODELETE)
+    except OSError:
+        return
+    _FINALIZED_AT_EXIT.add(library._name)
+    finalize.restype = None
+    atexit.register(finalize)
 
 
 class FmuInstance:

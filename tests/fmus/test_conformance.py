@@ -12,11 +12,12 @@ assertion, not a dead test run.
   terminate), checking that the host lives, that each illegal call logs an error and the
   next step is refused, and that legal calls succeed.
 
-* **No freed memory touched at exit**: the same run under valgrind's memcheck reports no
-  invalid access from the FMU's libraries. pythonfmu's library releases its freed
-  interpreter state again at process exit unless our loader resets it first
-  (``orchestrator/build/native/loader_common.h``); that is what aborted, now and then,
-  with ``corrupted double-linked list`` (1 run in 20 on a loaded machine).
+* **No freed memory touched at exit**: such runs (FMI 2.0 and 3.0) and our master on a
+  plain pythonfmu FMU, under valgrind's memcheck, report no invalid access from the FMUs'
+  libraries. pythonfmu's library releases its freed interpreter state again at process
+  exit unless our loader (``orchestrator/build/native/loader_common.h``) or our binding
+  (``core/binding.py``) resets it first; that is what aborted, now and then, with
+  ``corrupted double-linked list`` (1 run in 20 on a loaded machine).
 
 The fast subset runs ``SineTrajectory`` and ``CompliantSurface``; the others are slow.
 """
@@ -100,17 +101,34 @@ def test_random_call_sequences_never_crash_and_illegal_calls_are_refused(
     assert counts["illegal calls logged"] >= 100, counts
 
 
+#: Hosts that exit after using pythonfmu libraries: fmpy's simulate_fmu of an FMI 2.0 and
+#: an FMI 3.0 FMU of ours (our loader), and our master on a plain pythonfmu FMU (no loader:
+#: core/binding.py resets its interpreter state).
+EXITING_HOSTS = """
+import sys
+import numpy
+import fmpy
+from orchestrator.core.master import Master
+from orchestrator.core.system import System
+for path, step in zip(sys.argv[1:3], (1e-3, 1e-3)):
+    print("rows", len(fmpy.simulate_fmu(path, stop_time=10 * step, output_interval=step)))
+system = System("plain", step=1e-3, stop=0.01)
+system.add("gain", sys.argv[3])
+print("rows", len(Master(system.resolve()).run().time))
+"""
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(shutil.which("valgrind") is None,
                     reason="valgrind is not installed (apt-get install valgrind)")
-@pytest.mark.parametrize("version", [2, 3])
-def test_no_freed_memory_is_touched_when_the_host_exits(version, fmu_paths, fmu3_paths):
-    path = fmu(version, "CompliantSurface", fmu_paths, fmu3_paths)
+def test_no_freed_memory_is_touched_when_the_host_exits(fmu_paths, fmu3_paths,
+                                                        plain_gain_fmu):
     command = ["valgrind", "--undef-value-errors=no", "--num-callers=12", sys.executable,
-               "-c", DRIVER, str(path), repr(step_of(path)), str(STEPS)]
-    result = subprocess.run(command, capture_output=True, text=True, timeout=600,
+               "-c", EXITING_HOSTS, str(fmu_paths["CompliantSurface"]),
+               str(fmu3_paths["CompliantSurface"]), str(plain_gain_fmu)]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=900,
                             env={**os.environ, "PYTHONMALLOC": "malloc"})
     assert result.returncode == 0, result.stderr[-3000:]
-    assert result.stdout.split() == ["rows", str(STEPS + 1)]
+    assert result.stdout.split() == ["rows", "11"] * 3
     assert "ERROR SUMMARY" in result.stderr  # memcheck did run
     assert invalid_accesses_in_fmu(result.stderr) == []

@@ -138,10 +138,13 @@ def agree(python, native) -> list:
     return bad
 
 
-@pytest.mark.parametrize("version", [2, 3])
-@pytest.mark.parametrize("name", [n if n in FAST_SCENARIOS else
-                                  pytest.param(n, marks=pytest.mark.slow)
-                                  for n in sorted(SCENARIOS)])
+#: The scenarios also compared as FMI 3.0 (the same C but for the FMI layer): one a family.
+FMI3_SCENARIOS = ("surface-probe", "flexlink-pc", "force-case1a", "ider-2rpr")
+
+
+@pytest.mark.parametrize("name, version", [
+    (n, v) if n in FAST_SCENARIOS else pytest.param(n, v, marks=pytest.mark.slow)
+    for n in sorted(SCENARIOS) for v in (2, 3) if v == 2 or n in FMI3_SCENARIOS])
 def test_every_scenario_gives_the_same_numbers_with_either_build(built_fmus, name, version):
     runs = {}
     for build in BUILDS:

@@ -159,15 +159,3 @@ def test_flexlink_hubpd_with_the_native_hub_pd_is_the_python_run(native_builds):
     assert_the_same_run(runs)
     python = runs["python"][0]
     assert python.time[-1] == pytest.approx(2.0) and np.abs(python["pd.tau"]).max() > 0.1
-
-
-@pytest.mark.slow
-def test_flexlink_pc_with_the_native_tip_pd_is_the_python_run(native_builds):
-    """The whole 20 s of fig. 9's loop (~20 s for the two runs): the PCs act on the
-    native PD's torque as on the Python one's."""
-    runs = scenario_runs("flexlink-pc", "pd", "TipPDController", native_builds)
-    assert runs["python"][1] is None and runs["native"][1] is None
-    assert_the_same_run(runs)
-    python = runs["python"][0]
-    assert python.time[-1] == pytest.approx(20.0)
-    assert python["twoport.dissipated_right"][-1] > 0.0  # the right PC did act

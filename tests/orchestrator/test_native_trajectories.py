@@ -131,16 +131,11 @@ def scenario_runs(scenario: str, builds: dict, stop: Optional[float] = None):
 
 
 def test_flexlink_pc_with_the_native_source_is_the_python_run(native_builds):
-    """The first second of flexlink-pc (the whole run is the slow test below): the
-    source's virtual feedback is the two-port's left force, and its energy moves."""
+    """The first second of flexlink-pc (the whole run, with the native two-port and PD
+    too, is test_native_two_port.py's): the source's virtual feedback is the two-port's
+    left force, and its energy moves."""
     python = scenario_runs("flexlink-pc", {"source": native_builds["SineTrajectory"]}, 1.0)
     assert np.ptp(python["source.virtual_energy"]) > 0.0
-
-
-@pytest.mark.slow
-def test_the_whole_flexlink_pc_run_with_the_native_source_is_the_python_run(native_builds):
-    python = scenario_runs("flexlink-pc", {"source": native_builds["SineTrajectory"]})
-    assert python.time[-1] == pytest.approx(20.0)
 
 
 # ---------------------------------------------------------------------- LineTrajectory
@@ -308,9 +303,11 @@ def test_surface_probe_with_the_native_trajectory_is_the_python_run(native_build
 @pytest.mark.parametrize("scenario", ["force-case2", "ider-2rpr"])
 def test_whole_line_scenarios_with_the_native_trajectory_are_the_python_runs(native_builds,
                                                                             scenario):
-    """The trapezoidal profile with its cruise (force control, 5 kHz) and Ider's
-    polynomial through the singularity (10 kHz). No scenario uses the cubic profile."""
-    python = scenario_runs(scenario, {"trajectory": native_builds["LineTrajectory"]})
+    """The trapezoidal profile with its cruise (force control, 5 kHz, the whole run) and
+    Ider's polynomial through the singularity at 0.55 s (10 kHz, to 0.7 s). No scenario
+    uses the cubic profile."""
+    python = scenario_runs(scenario, {"trajectory": native_builds["LineTrajectory"]},
+                           0.7 if scenario == "ider-2rpr" else None)
     assert np.ptp(python["trajectory.s"]) > 0.0
 
 

@@ -237,12 +237,18 @@ def test_the_choices_through_the_fmi_accessors_and_a_saved_state(native_builds, 
         "fmi2SetString: the value of pc is longer than the 255 bytes this native build holds"]
 
 
-@pytest.mark.slow  # two runs of 20 s at 1 kHz: 20 to 30 s
-def test_flexlink_pc_with_the_native_two_port_is_the_python_run(native_builds):
+@pytest.mark.slow  # two runs of 20 s at 1 kHz: about 20 s
+def test_flexlink_pc_with_the_native_two_port_source_and_pd_is_the_python_run(native_builds):
+    """The whole 20 s of fig. 9's loop with the native two-port, sine source and tip PD
+    (the plant stays pythonfmu: over a whole run its loop amplifies last-bit differences,
+    test_native_flexible_link.py): every recorded column the Python run's; the PCs act
+    on the native PD's torque as on the Python one's."""
+    swaps = {"twoport": NAME, "source": "SineTrajectory", "pd": "TipPDController"}
     runs = {}
-    for label, path in zip(("python", "native"), native_builds[NAME]):
+    for build, label in enumerate(("python", "native")):
         system = get("flexlink-pc").system()
-        system.replace("twoport", str(path))
+        for component, identifier in swaps.items():
+            system.replace(component, str(native_builds[identifier][build]))
         runs[label] = Master(system.resolve()).run()
     python, native = runs["python"], runs["native"]
     assert python.names == native.names and python.data.shape == native.data.shape
