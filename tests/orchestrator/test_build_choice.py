@@ -143,7 +143,7 @@ FMI3_SCENARIOS = ("surface-probe", "flexlink-pc", "force-case1a", "ider-2rpr")
 
 
 @pytest.mark.parametrize("name, version", [
-    (n, v) if n in FAST_SCENARIOS else pytest.param(n, v, marks=pytest.mark.slow)
+    (n, v) if n in FAST_SCENARIOS and v == 2 else pytest.param(n, v, marks=pytest.mark.slow)
     for n in sorted(SCENARIOS) for v in (2, 3) if v == 2 or n in FMI3_SCENARIOS])
 def test_every_scenario_gives_the_same_numbers_with_either_build(built_fmus, name, version):
     runs = {}

@@ -233,6 +233,7 @@ def test_a_saved_state_restores_bit_for_bit_also_serialized_into_a_new_instance(
     assert errors == []
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("version", [2, 3])
 def test_validate_passes_the_native_builds_as_ours(native_builds, native_builds3, version,
                                                    tmp_path, capsys):
