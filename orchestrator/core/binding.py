@@ -159,6 +159,8 @@ class FmuInstance:
         self.interface = interface
         self.messages: List[tuple] = []
         self.errors_logged = 0
+        #: errors_logged where C code reads it (the compiled stepping loop)
+        self.error_count = c_int(0)
         self.time: Optional[float] = None
         self._unzip = tempfile.mkdtemp(prefix=f"mcosim-{name}-")
         self._fmu = None
@@ -184,6 +186,7 @@ class FmuInstance:
         self.messages.append((status, (category or b"").decode(), text))
         if status >= ERROR:
             self.errors_logged += 1
+            self.error_count.value = self.errors_logged
 
     def _recent_messages(self, errors_before: int) -> List[str]:
         """The error messages logged since ``errors_before`` errors had been (else the
@@ -473,6 +476,11 @@ class Fmi3Instance(FmuInstance):
         ends the run (:class:`Terminated`); ``earlyReturn`` and ``eventHandlingNeeded``
         are refused (this master uses no event mode and never asks for early return)."""
         super().do_step(time, step)
+        self.step_flags(time)
+
+    def step_flags(self, time: float) -> None:
+        """Act on the flags of a step from ``time`` that returned fmi3OK (see
+        :meth:`do_step`)."""
         event, terminate, early, last = self._flags
         if terminate.value:  # with fmi3OK; with a refused step see _step_refused
             raise Terminated(self.name, last.value)

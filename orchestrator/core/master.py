@@ -62,6 +62,7 @@ from typing import Callable, Dict, List, NamedTuple, Optional, Sequence
 import numpy as np
 
 from .binding import FmuInstance, LinearStep, open_instance
+from .compiled_loop import CompiledLoop, block_ends, unsupported
 from .errors import ConfigurationError, SimulationError, Terminated
 from .interrupts import deferred_interrupt
 from .observers import Manipulator, Observer, TimeRule, hooks
@@ -75,6 +76,11 @@ from .transformations import delivered
 # The per-step finiteness check multiplies by zero: inf * 0 is NaN, which is the point.
 warnings.filterwarnings("ignore", "invalid value encountered in dot", RuntimeWarning,
                         __name__)
+
+
+#: The most base steps the compiled loop runs between two recordings (and checks for
+#: Ctrl-C).
+COMPILED_BLOCK_STEPS = 1024
 
 
 def _hot(port) -> bool:
@@ -182,13 +188,24 @@ class Master:
     propagate_initial_values : bool, optional
         Propagate the initial outputs along the connections in initialisation mode
         (default True; False is fmpy's convention).
+    stepping : {"auto", "compiled", "python"}, optional
+        The loop that steps the run: ``"compiled"`` (:mod:`~orchestrator.core.compiled_loop`,
+        the same calls in C, bit for bit the same results), ``"python"``, or ``"auto"``
+        (default): compiled where it applies. ``results.info["stepping"]`` says which ran
+        and ``info["stepping_reason"]`` why not compiled.
     """
+
+    STEPPINGS = ("auto", "compiled", "python")
 
     def __init__(self, system: System, record: Optional[Sequence[str]] = None,
                  every: int = 1, stream_to=None, observers: Sequence[Observer] = (),
                  manipulators: Sequence[Manipulator] = (),
                  time_rule: Optional[TimeRule] = None,
-                 propagate_initial_values: bool = True):
+                 propagate_initial_values: bool = True, stepping: str = "auto"):
+        if stepping not in self.STEPPINGS:
+            raise ConfigurationError(f"stepping = {stepping!r}: use one of "
+                                     f"{', '.join(self.STEPPINGS)}")
+        self.stepping = stepping
         if not system.interfaces:
             system.resolve()
         self.system = system
@@ -357,6 +374,7 @@ class Master:
         watched = recorder.watch(checked)
         instances: Dict[str, FmuInstance] = {}
         started = interrupt = None
+        self._stepping_used = None  # (loop, why not compiled), once the loop starts
         try:
             for n in self.names:
                 instances[n] = self.open_instance(n)
@@ -471,6 +489,10 @@ class Master:
         results.info = dict(order=list(self.order), algorithm=self.system.algorithm,
                             step=self.system.step, wall_time_s=wall,
                             realtime_factor=(simulated / wall) if wall > 0 else None)
+        if self._stepping_used is not None:
+            results.info["stepping"], reason = self._stepping_used
+            if reason:
+                results.info["stepping_reason"] = reason
         if getattr(self, "_solvers", None):
             results.info["algebraic_loops"] = [s.summary() for s in self._solvers.values()]
         if started is not None:
@@ -583,6 +605,17 @@ class Master:
         after = hooks(observers, Observer, "end_step")
         time_rule = self.time_rule
         t0 = self.t0
+        reason = None if self.stepping == "python" else unsupported(
+            steppings, bool(before) or len(after) > 1, time_rule)  # after[0]: the recorder
+        if self.stepping == "compiled" and reason is not None:
+            raise ConfigurationError(f"the compiled stepping loop cannot run this system: "
+                                     f"{reason}")
+        if self.stepping != "python" and reason is None:
+            self._stepping_used = ("compiled", None)
+            return self._compiled_steps(steppings, y, observers[0], progress, interrupt,
+                                        report_every)
+        self._stepping_used = ("python", reason if self.stepping == "auto" else
+                               "asked for (stepping='python')")
         checked = self._checked
         # Any NaN or infinity among the checked outputs makes their dot product with
         # zeros NaN (true), finite values make it 0.0 (false): one call per step.
@@ -640,3 +673,21 @@ class Master:
                 raise KeyboardInterrupt
             if progress is not None and (k + 1) % report_every == 0:
                 progress(k + 1)
+
+    def _compiled_steps(self, steppings, y, recorder, progress, interrupt,
+                        report_every) -> None:
+        """The loop of :meth:`_loop`, compiled (:mod:`~orchestrator.core.compiled_loop`):
+        blocks of steps, each recorded; progress reported and Ctrl-C taken between them."""
+        ends = block_ends(self.n_steps, report_every, COMPILED_BLOCK_STEPS)
+        loop = CompiledLoop(steppings, y, self._checked, self.t0, self.system.step,
+                            COMPILED_BLOCK_STEPS)
+        begin = 0
+        for end in ends:
+            recorder.end_steps(loop.run(begin, end))
+            if loop.stopped:
+                loop.raise_stop(lambda t: self._check_finite(y, t))
+            if interrupt.raised:
+                raise KeyboardInterrupt
+            if progress is not None and end % report_every == 0:
+                progress(end)
+            begin = end

@@ -169,6 +169,25 @@ class Recorder(Observer):
         if self._watched is not None and self._kept - self._scanned >= SCAN_ROWS:
             self.scan()
 
+    def end_steps(self, ys: np.ndarray) -> None:
+        """Offer the rows of consecutive base steps at once, ``ys[i]`` the output vector
+        after each: what :meth:`end_step` does for each of them (without typed values: the
+        compiled loop, which calls this, moves none)."""
+        n = self.rows + np.arange(len(ys))
+        self.rows += len(ys)
+        kept = np.nonzero(n % self.every == 0)[0]
+        while len(kept):
+            if self._kept == len(self._buffer):
+                self._flush()
+            count = min(len(kept), len(self._buffer) - self._kept)
+            block = self._buffer[self._kept:self._kept + count]
+            block[:, 0] = self.t0 + n[kept[:count]] * self.step
+            block[:, 1:] = ys[np.ix_(kept[:count], self._index)]
+            self._kept += count
+            kept = kept[count:]
+            if self._watched is not None and self._kept - self._scanned >= SCAN_ROWS:
+                self.scan()
+
     def watch(self, positions: Sequence[int]) -> bool:
         """Check the outputs at ``positions`` of the output vector for finite values in
         every row (:meth:`scan`, every :data:`SCAN_ROWS` rows): possible, and then done,
