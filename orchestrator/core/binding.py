@@ -17,7 +17,8 @@ import os
 import shutil
 import tempfile
 from ctypes import byref, c_bool, c_double, c_int, c_uint
-from typing import Dict, List, Optional, Sequence
+from collections import deque
+from typing import Deque, Dict, List, Optional, Sequence
 
 import numpy as np
 from fmpy.fmi2 import (
@@ -37,6 +38,10 @@ from .fmu_interface import FmuInterface
 from .values import convert
 
 STATUS = ["ok", "warning", "discard", "error", "fatal", "pending"]
+#: The log messages an instance keeps (the latest; the count of the others is kept), and
+#: the characters kept of each: a chatty FMU's log takes bounded memory.
+LOG_MESSAGES_KEPT = 1000
+LOG_MESSAGE_CHARACTERS = 4000
 DISCARD = 2
 ERROR = 3
 FATAL = 4
@@ -157,7 +162,9 @@ class FmuInstance:
     def __init__(self, name: str, interface: FmuInterface):
         self.name = name
         self.interface = interface
-        self.messages: List[tuple] = []
+        #: (status, category, text) of the latest messages the FMU logged
+        self.messages: Deque[tuple] = deque(maxlen=LOG_MESSAGES_KEPT)
+        self.messages_dropped = 0  # older messages not kept
         self.errors_logged = 0
         #: errors_logged where C code reads it (the compiled stepping loop)
         self.error_count = c_int(0)
@@ -183,7 +190,11 @@ class FmuInstance:
     # ------------------------------------------------------------------ logging
     def _log_message(self, status, category, message):
         text = message.decode("utf-8", "replace") if message else ""
-        self.messages.append((status, (category or b"").decode(), text))
+        if len(text) > LOG_MESSAGE_CHARACTERS:
+            text = f"{text[:LOG_MESSAGE_CHARACTERS]}... ({len(text)} characters)"
+        if len(self.messages) == LOG_MESSAGES_KEPT:
+            self.messages_dropped += 1
+        self.messages.append((status, (category or b"").decode("utf-8", "replace"), text))
         if status >= ERROR:
             self.errors_logged += 1
             self.error_count.value = self.errors_logged
@@ -193,8 +204,8 @@ class FmuInstance:
         last three messages)."""
         new = self.errors_logged - errors_before
         errors = [(s, text) for s, _, text in self.messages if s >= ERROR]
-        recent = errors[len(errors) - new:] if new > 0 else \
-            [(s, text) for s, _, text in self.messages[-3:]]
+        recent = errors[max(0, len(errors) - new):] if new > 0 else \
+            [(s, text) for s, _, text in list(self.messages)[-3:]]
         return [f"[{STATUS[s] if 0 <= s < len(STATUS) else s}] {text}" for s, text in recent]
 
     def _check(self, call: str, status: int, errors_before: int) -> None:

@@ -64,6 +64,7 @@ import numpy as np
 from .binding import FmuInstance, LinearStep, open_instance
 from .compiled_loop import CompiledLoop, block_ends, unsupported
 from .errors import ConfigurationError, SimulationError, Terminated
+from .fmu_log import kept_messages
 from .interrupts import deferred_interrupt
 from .observers import Manipulator, Observer, TimeRule, hooks
 from .loops import LoopSolver
@@ -485,10 +486,13 @@ class Master:
         for instance in instances.values():
             instance.close()
         results = recorder.result()
+        log = kept_messages(instances)
         simulated = float(results.time[-1]) if len(results.time) else 0.0
         results.info = dict(order=list(self.order), algorithm=self.system.algorithm,
                             step=self.system.step, wall_time_s=wall,
                             realtime_factor=(simulated / wall) if wall > 0 else None)
+        if log:
+            results.info["fmu_log"] = log
         if self._stepping_used is not None:
             results.info["stepping"], reason = self._stepping_used
             if reason:

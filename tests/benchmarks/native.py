@@ -6,8 +6,10 @@ printed with the ratio or factor it feeds; ``--json FILE`` also writes them.
 1. **FMI floor**: one batched set + doStep + get through fmpy's ctypes functions on a
    do-nothing FMU: the pythonfmu ``Noop`` (``noop_fmu.py``) and its native build with the
    runtime of ``fmus/native`` (``noop_native.c``); and our master stepping a chain of four
-   of them, per FMU and step: the master's overhead above the floor.
-2. **Real-time factors** (simulated s per wall s of the stepping loop) of ``flexlink-pc``
+   of them, per FMU and step, with the Python loop (its overhead above the floor) and the
+   compiled one (which makes the calls from C: no ctypes, so below that floor).
+2. **Real-time factors** (simulated s per wall s of the stepping loop: compiled where it
+   applies, and the native builds also with the Python loop) of ``flexlink-pc``
    (1 kHz, target >= 100), ``ider-2rpr`` (10 kHz, first-order hold, >= 10) and
    ``force-case1a`` (contact at 5 kHz, >= 20), with ``--build python`` and ``native``
    (a type without a native model runs its pythonfmu build; the table says which).
@@ -64,18 +66,22 @@ def floors(steps: int) -> dict:
         for build, path in paths.items():
             floor = min(fmi_floor_us(path, 10 * steps) for _ in range(3))
             master = min(master_us_per_fmu_step(path, 5 * steps) for _ in range(3))
+            compiled = min(master_us_per_fmu_step(path, 5 * steps, stepping="compiled")
+                           for _ in range(3))
             rows[build] = {"floor_us": floor, "master_us_per_fmu_step": master,
-                           "master_overhead_us": master - floor}
+                           "master_overhead_us": master - floor,
+                           "compiled_us_per_fmu_step": compiled}
     return rows
 
 
-def realtime_factor(name: str, build: str, stop: float) -> dict:
+def realtime_factor(name: str, build: str, stop: float, stepping: str = "auto") -> dict:
     system = scenario_system(get(name), {}, build=build)
     shorten(system, stop)
-    results = Master(system).run()
+    results = Master(system, stepping=stepping).run()
     native = sorted(n for n, b in getattr(system.resolver, "resolved", {}).items()
                     if b == "native") if isinstance(system.resolver, NativeFmus) else []
-    return {"scenario": name, "build": build, "step_s": system.step, "simulated_s": system.stop,
+    return {"scenario": name, "build": build, "stepping": results.info["stepping"],
+            "step_s": system.step, "simulated_s": system.stop,
             "realtime_factor": results.info["realtime_factor"], "native_types": native}
 
 
@@ -116,13 +122,17 @@ def main(argv=None) -> int:
     for build, row in figures["floors"].items():
         print(f"   {build:<7} floor {row['floor_us']:.2f} us, master {row['master_us_per_fmu_step']:.2f}"
               f" us: overhead {row['master_overhead_us']:.2f} us, ratio "
-              f"{row['master_us_per_fmu_step'] / row['floor_us']:.2f}")
-    figures["realtime_factors"] = [realtime_factor(name, build, quick if args.quick else stop)
-                                   for name, (_, stop, quick) in RTF.items() for build in BUILDS]
+              f"{row['master_us_per_fmu_step'] / row['floor_us']:.2f}; compiled loop "
+              f"{row['compiled_us_per_fmu_step']:.2f} us per FMU and step")
+    runs = [(build, "auto") for build in BUILDS] + [("native", "python")]
+    figures["realtime_factors"] = [
+        realtime_factor(name, build, quick if args.quick else stop, stepping)
+        for name, (_, stop, quick) in RTF.items() for build, stepping in runs]
     print("2. real-time factors:")
     for row in figures["realtime_factors"]:
         target = RTF[row["scenario"]][0]
-        print(f"   {row['scenario']:<13} {row['build']:<7} step {row['step_s']:g} s: "
+        print(f"   {row['scenario']:<13} {row['build']:<7} {row['stepping']:<8} loop, step "
+              f"{row['step_s']:g} s: "
               f"{row['realtime_factor']:8.2f} (target >= {target:g})"
               + (f"  native: {', '.join(row['native_types'])}" if row["build"] == "native"
                  else ""))
