@@ -69,7 +69,7 @@ from .interrupts import deferred_interrupt
 from .observers import Manipulator, Observer, TimeRule, hooks
 from .loops import LoopSolver
 from .ordering import algebraic_loops, state_output_components, step_order
-from .recorder import NonFiniteRow, Recorder, Results
+from .recorder import NonFiniteRow, Recorder, RecordingFailed, Results
 from .system import System, split_port
 from .transformations import delivered
 
@@ -366,8 +366,11 @@ class Master:
         h = system.step
         y = np.zeros(len(self.output_names) + len(self.constants))
         z = np.empty(len(self.typed_names), dtype=object)
-        recorder = Recorder(self.output_names, self.n_steps, h, self.record, self.every,
-                            self.stream_to, typed=(self.typed_names, z), start=self.t0)
+        try:
+            recorder = Recorder(self.output_names, self.n_steps, h, self.record, self.every,
+                                self.stream_to, typed=(self.typed_names, z), start=self.t0)
+        except OSError as error:  # the results file cannot be created or written
+            raise SimulationError("master", "recording", self.t0, detail=str(error)) from None
         observers = [recorder, *self.observers]
         # a recorder that keeps every row of every checked output checks them itself, in
         # blocks: the loop then checks nothing per step
@@ -430,8 +433,11 @@ class Master:
             results.info["terminated"] = {"component": request.component,
                                           "time": request.time}
             return results
-        except (SimulationError, KeyboardInterrupt, NonFiniteRow) as error:
-            if isinstance(error, NonFiniteRow):
+        except (SimulationError, KeyboardInterrupt, NonFiniteRow, RecordingFailed) as error:
+            if isinstance(error, RecordingFailed):  # the rows that fitted are kept
+                error = SimulationError("master", "recording", self.t0 + max(
+                    recorder.rows - 1, 0) * h, detail=str(error))
+            elif isinstance(error, NonFiniteRow):
                 error = self._non_finite_error(_as_vector(error, y), error.time)
             elif isinstance(error, SimulationError) and error.component != "master":
                 # a non-finite output of an earlier step (a watching recorder finds it), or

@@ -5,10 +5,17 @@ Rows are taken every ``every`` base steps (``t = t_0 + n h`` for ``n`` a multipl
 go to the CSV file in chunks of :data:`CHUNK_ROWS` and memory stays flat however long
 the run; the rows are read back from the file only when :meth:`Recorder.result` is
 called. Both write the same ``results.csv`` (:func:`write_csv`'s format).
+
+A streamed file holds whole rows only, at every instant (:class:`CsvSink`), and its
+rows are written at least every :data:`CHUNK_ROWS` rows and every :data:`FLUSH_SECONDS`
+of wall time: a crash or a kill of the process loses at most those, and what the file
+holds is parseable. A full disk stops the recording cleanly (:class:`RecordingFailed`).
 """
 from __future__ import annotations
 
 import csv
+import os
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence
@@ -20,6 +27,10 @@ from .observers import Observer
 
 CSV_FORMAT = "%.17g"
 CHUNK_ROWS = 4096
+#: A streaming recorder writes its rows at least this often (wall time, checked every
+#: FLUSH_CHECK_ROWS rows): a crash loses at most CHUNK_ROWS rows or this much of the run.
+FLUSH_SECONDS = 1.0
+FLUSH_CHECK_ROWS = 64
 SCAN_ROWS = 256  # a watched recorder checks its new rows for finite values this often
 #: The largest in-memory record (rows x columns x 8 bytes) a recorder allocates.
 MEMORY_LIMIT_BYTES = 4 * 2 ** 30
@@ -36,29 +47,61 @@ class NonFiniteRow(Exception):
 
 
 class CsvSink:
-    """A ``results.csv`` being written: the header, then rows appended in chunks."""
+    """A ``results.csv`` being written: the header, then rows appended in chunks.
+
+    Each chunk goes to the file in one unbuffered write of whole rows, so the file holds
+    whole rows only, whatever happens to the process later (a crash, a kill): everything
+    written is parseable. When the file system refuses a write (disk full, quota, I/O
+    error), what it did not take whole is cut off, the sink takes no more rows, and the
+    write raises :class:`RecordingFailed` saying how many rows the file keeps.
+    """
 
     def __init__(self, path, names: Sequence[str]):
         self.path = Path(path)
-        self._handle = self.path.open("w")
+        self.rows = 0  # whole rows in the file
+        self.failure: Optional[str] = None
+        self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
         # a name with a comma (an FMI 3.0 matrix element, m[1,2]) is quoted
-        self._handle.write(",".join(typed_cell(n) if "," in n or '"' in n else n
-                                    for n in ["time", *names]) + "\n")
+        self._append(",".join(typed_cell(n) if "," in n or '"' in n else n
+                              for n in ["time", *names]) + "\n", 0)
 
     def write(self, rows: np.ndarray, typed_rows: Sequence[list] = ()) -> None:
         """Append ``rows`` (time first, then the values), each followed by its typed values
         (:func:`typed_cell`) if there are any."""
-        if not len(rows):
+        if not len(rows) or self.failure is not None:
             return
         if not len(typed_rows):
-            np.savetxt(self._handle, rows, delimiter=",", fmt=CSV_FORMAT)
-            return
-        for row, typed in zip(rows, typed_rows):
-            self._handle.write(",".join([*(CSV_FORMAT % v for v in row),
-                                         *map(typed_cell, typed)]) + "\n")
+            line = ",".join([CSV_FORMAT] * rows.shape[1]) + "\n"
+            text = "".join(line % tuple(row) for row in rows.tolist())
+        else:
+            text = "".join(",".join([*(CSV_FORMAT % v for v in row), *map(typed_cell, typed)])
+                           + "\n" for row, typed in zip(rows, typed_rows))
+        self._append(text, len(rows))
+
+    def _append(self, text: str, rows: int) -> None:
+        """Append ``text``, which holds ``rows`` rows (0: the header)."""
+        data = text.encode("utf-8")
+        start = os.lseek(self._fd, 0, os.SEEK_END)
+        done = 0
+        try:
+            while done < len(data):
+                done += os.write(self._fd, data[done:])
+        except OSError as error:
+            whole = data.rfind(b"\n", 0, done) + 1  # the lines that went in whole
+            os.ftruncate(self._fd, start + whole)
+            if rows:
+                self.rows += data.count(b"\n", 0, whole)
+            self.failure = (f"writing {self.path} failed ({error.strerror or error}); it "
+                            f"keeps the {self.rows} rows written before")
+            raise RecordingFailed(self.failure) from None
+        self.rows += rows
 
     def close(self) -> None:
-        self._handle.close()
+        os.close(self._fd)
+
+
+class RecordingFailed(OSError):
+    """The results file refused a write (see :class:`CsvSink`)."""
 
 
 def typed_cell(value) -> str:
@@ -142,6 +185,7 @@ class Recorder(Observer):
         if self._sink is not None:
             capacity = min(capacity, CHUNK_ROWS)
         self._buffer = np.empty((capacity, len(chosen) + 1))  # time, then the values
+        self._flushed_at = time.perf_counter()
         self._watched: Optional[np.ndarray] = None  # buffer columns checked (watch)
         self._scanned = 0  # rows of the buffer checked so far
         self._flushed = 0  # rows written to the sink so far
@@ -168,6 +212,8 @@ class Recorder(Observer):
         self._kept += 1
         if self._watched is not None and self._kept - self._scanned >= SCAN_ROWS:
             self.scan()
+        if self._sink is not None and self._kept % FLUSH_CHECK_ROWS == 0:
+            self._flush_if_due()
 
     def end_steps(self, ys: np.ndarray) -> None:
         """Offer the rows of consecutive base steps at once, ``ys[i]`` the output vector
@@ -187,6 +233,8 @@ class Recorder(Observer):
             kept = kept[count:]
             if self._watched is not None and self._kept - self._scanned >= SCAN_ROWS:
                 self.scan()
+        if self._sink is not None:
+            self._flush_if_due()
 
     def watch(self, positions: Sequence[int]) -> bool:
         """Check the outputs at ``positions`` of the output vector for finite values in
@@ -216,7 +264,12 @@ class Recorder(Observer):
             raise NonFiniteRow(float(row[0]), row[1:], self._index)
         self._scanned = self._kept
 
+    def _flush_if_due(self) -> None:
+        if time.perf_counter() - self._flushed_at >= FLUSH_SECONDS:
+            self._flush()
+
     def _flush(self) -> None:
+        self._flushed_at = time.perf_counter()
         self.scan()
         self._sink.write(self._buffer[:self._kept], self._typed_rows)
         self._flushed += self._kept
