@@ -73,7 +73,7 @@ def unsupported(steppings: Sequence, hooked: bool, time_rule) -> Optional[str]:
         return "an extension hooks into every step"
     for s in steppings:
         if type(s.instance) not in (Fmi2Instance, Fmi3Instance):
-            return f"component {s.name!r} is not a plain FMI instance"
+            return f"component {s.name!r} is not a plain FMI instance (isolated or wrapped)"
         if s.loop is not None:
             return f"component {s.name!r} closes an algebraic loop"
         if s.inputs.extra or s.outputs.extra:

@@ -50,6 +50,7 @@ class SimulationError(RuntimeError):
                  messages: Sequence[str] = (), detail: str = ""):
         self.component, self.call, self.time = component, call, time
         self.messages = list(messages)
+        self.detail = detail
         when = "" if time is None else f" at t = {time:.9g} s"
         text = f"component {component!r} failed in {call}{when}"
         if detail:

@@ -63,8 +63,9 @@ import numpy as np
 
 from .binding import FmuInstance, LinearStep, open_instance
 from .compiled_loop import CompiledLoop, block_ends, unsupported
-from .errors import ConfigurationError, SimulationError, Terminated
+from .errors import ConfigurationError, SimulationError, Terminated, unknown_name
 from .fmu_log import kept_messages
+from .isolation import DEFAULT_TIMEOUT_S, IsolatedInstance
 from .interrupts import deferred_interrupt
 from .observers import Manipulator, Observer, TimeRule, hooks
 from .loops import LoopSolver
@@ -194,6 +195,12 @@ class Master:
         the same calls in C, bit for bit the same results), ``"python"``, or ``"auto"``
         (default): compiled where it applies. ``results.info["stepping"]`` says which ran
         and ``info["stepping_reason"]`` why not compiled.
+    isolate : True or sequence of str, optional
+        Run these components' FMUs (True: all) in worker processes of their own
+        (:mod:`~orchestrator.core.isolation`): a crash, ``exit`` or hang of one becomes
+        its named failure, with every row kept. Each call then costs a round trip.
+    isolate_timeout : float, optional
+        Seconds an isolated FMU may take to answer one call (default 60).
     """
 
     STEPPINGS = ("auto", "compiled", "python")
@@ -202,7 +209,8 @@ class Master:
                  every: int = 1, stream_to=None, observers: Sequence[Observer] = (),
                  manipulators: Sequence[Manipulator] = (),
                  time_rule: Optional[TimeRule] = None,
-                 propagate_initial_values: bool = True, stepping: str = "auto"):
+                 propagate_initial_values: bool = True, stepping: str = "auto",
+                 isolate=(), isolate_timeout: float = DEFAULT_TIMEOUT_S):
         if stepping not in self.STEPPINGS:
             raise ConfigurationError(f"stepping = {stepping!r}: use one of "
                                      f"{', '.join(self.STEPPINGS)}")
@@ -217,6 +225,13 @@ class Master:
         self.propagate_initial_values = propagate_initial_values
         interfaces = system.interfaces
         self.names = list(system.components)
+        #: The components whose FMUs run in worker processes of their own.
+        self.isolated = set(self.names) if isolate is True else set(isolate or ())
+        for name in sorted(self.isolated - set(self.names)):
+            raise unknown_name("component", name, self.names)
+        if not isolate_timeout > 0:
+            raise ConfigurationError(f"isolate timeout = {isolate_timeout}: must be > 0 s")
+        self.isolate_timeout = isolate_timeout
         #: The connections, whole-array ones expanded into their elements.
         self.connections = system.scalar_connections()
         connections = [(split_port(c.source), split_port(c.destination))
@@ -357,7 +372,10 @@ class Master:
 
     # ------------------------------------------------------------------ running
     def open_instance(self, name: str) -> FmuInstance:
-        """A new instance of component ``name`` (FMI 2.0 or 3.0 through fmpy)."""
+        """A new instance of component ``name`` (FMI 2.0 or 3.0 through fmpy; in a worker
+        process of its own if it is isolated)."""
+        if name in self.isolated:
+            return IsolatedInstance(name, self.system.interfaces[name], self.isolate_timeout)
         return open_instance(name, self.system.interfaces[name])
 
     def run(self, progress: Optional[Callable[[int], None]] = None) -> Results:
