@@ -40,12 +40,13 @@ DEFAULT_TIMEOUT_S = 60.0
 
 def serve(connection) -> None:
     """The worker: take ``(name, interface)``, open the instance, then answer calls
-    ``(method, args)`` until ``close``. Each answer is ``(kind, value, messages)``: ``kind`` ``"ok"`` (``value``
-    the result), ``"error"`` (the SimulationError's fields) or ``"terminated"``;
-    ``messages`` those the FMU logged since the last answer."""
+    ``(method, args)`` until ``close``. Each answer is ``(kind, value, messages)``:
+    ``kind`` is ``"ok"`` (``value`` the result), ``"error"`` (the SimulationError's
+    fields), ``"terminated"``, or ``"skipped"`` for a call after a failure (nothing more
+    is done but ``close``); ``messages`` are those the FMU logged since the last answer."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the master's to take
     name, interface = connection.recv()
-    instance, transfers, sent = None, [], 0
+    instance, transfers, sent, failed = None, [], 0, False
 
     def answer(kind, value):
         nonlocal sent
@@ -57,6 +58,9 @@ def serve(connection) -> None:
 
     while True:
         method, args = connection.recv()
+        if failed and method != "close":  # a posted call failed: nothing more is done
+            answer("skipped", None)
+            continue
         try:
             if method == "open":  # returns the folder it extracted the FMU into
                 instance = open_instance(name, interface)
@@ -86,11 +90,14 @@ def serve(connection) -> None:
                 result = getattr(instance, method)(*args)
             answer("ok", result)
         except Terminated as request:
+            failed = True
             answer("terminated", (request.component, request.time))
         except SimulationError as error:
+            failed = True
             answer("error", (error.component, error.call, error.time, error.messages,
                              error.detail))
         except Exception as error:  # a bad request: said as the failure of that call
+            failed = True
             answer("error", (name, method, getattr(instance, "time", None), [],
                              f"the worker process could not do it: {error!r}"))
 
@@ -107,6 +114,7 @@ class IsolatedInstance:
         self.messages = deque(maxlen=LOG_MESSAGES_KEPT)
         self.messages_dropped = 0
         self._transfers = {}  # id(local Transfer) -> the worker's transfer id
+        self._pending = []  # the calls posted whose answers are not read yet
         ours, theirs = socket.socketpair()
         root = str(Path(__file__).resolve().parents[2])  # where `orchestrator` is
         path = os.pathsep.join([root, *filter(None, [os.environ.get("PYTHONPATH")])])
@@ -122,14 +130,40 @@ class IsolatedInstance:
         self._unzip = self._call("loading the FMU", "open")
 
     # ------------------------------------------------------------------ the pipe
+    def _post(self, call: str, method: str, *args) -> None:
+        """Send ``method(*args)`` without waiting: its answer is read, and its error
+        raised, by the next :meth:`_call` (a set is always followed by a call of the same
+        instance in the same step; the worker skips what follows a failure)."""
+        self._send(call, method, args)
+        self._pending.append(call)
+
     def _call(self, call: str, method: str, *args):
-        """Send ``method(*args)`` to the worker, return its result; ``call`` names the FMI
-        call in errors."""
+        """Send ``method(*args)`` to the worker and return its result, after the answers
+        to the calls posted before; ``call`` names the FMI call in errors."""
+        self._send(call, method, args)
+        calls, self._pending = [*self._pending, call], []
+        answers = [self._answer(c) for c in calls]
+        for kind, value in answers:
+            if kind == "terminated":
+                raise Terminated(*value)
+            if kind == "error":
+                component, failed_call, time, logged, detail = value
+                raise SimulationError(component, failed_call, time, logged, detail=detail)
+        return answers[-1][1]
+
+    def _send(self, call: str, method: str, args: tuple) -> None:
         if self._closed:
             raise SimulationError(self.name, call, self.time,
                                   detail="its process has ended before")
         try:
             self._connection.send((method, args))
+        except OSError:
+            raise SimulationError(self.name, call, self.time,
+                                  detail=self._how_it_ended()) from None
+
+    def _answer(self, call: str) -> tuple:
+        """The next answer ``(kind, value)``, its messages kept."""
+        try:
             if not self._connection.poll(self.timeout):
                 self._end_process()
                 raise SimulationError(self.name, call, self.time, detail=(
@@ -143,12 +177,7 @@ class IsolatedInstance:
             if len(self.messages) == LOG_MESSAGES_KEPT:
                 self.messages_dropped += 1
             self.messages.append(message)
-        if kind == "terminated":
-            raise Terminated(*value)
-        if kind == "error":
-            component, failed_call, time, logged, detail = value
-            raise SimulationError(component, failed_call, time, logged, detail=detail)
-        return value
+        return kind, value
 
     def _how_it_ended(self) -> str:
         self._closed = True
@@ -213,7 +242,7 @@ class IsolatedInstance:
         for extra in transfer.extra:
             extra.write()
         if transfer.size:
-            self._call(f"{self.FMI}SetReal" if self.FMI == "fmi2" else "fmi3SetFloat64",
+            self._post(f"{self.FMI}SetReal" if self.FMI == "fmi2" else "fmi3SetFloat64",
                        "set_reals", self._transfers[id(transfer)], transfer.values.tobytes())
 
     def get_reals(self, transfer: Transfer) -> np.ndarray:
