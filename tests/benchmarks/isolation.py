@@ -16,20 +16,13 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parents[1]))
 
-from run import build_noop  # noqa: E402
+from run import build_noop, noop_chain  # noqa: E402
 
-from orchestrator.build import package_fmus  # noqa: E402
 from orchestrator.core.master import Master  # noqa: E402
-from orchestrator.core.system import System  # noqa: E402
 
 
 def us_per_fmu_step(path: Path, steps: int, isolate: bool, chain: int = 4) -> float:
-    system = System("noop-chain", step=1e-3, stop=steps * 1e-3, resolver=package_fmus)
-    for i in range(chain):
-        system.add(f"n{i}", str(path))
-        if i:
-            system.connect(f"n{i - 1}.y", f"n{i}.u")
-    results = Master(system.resolve(), isolate=isolate).run()
+    results = Master(noop_chain(path, steps, chain), isolate=isolate).run()
     return results.info["wall_time_s"] / (steps * chain) * 1e6
 
 

@@ -84,16 +84,21 @@ def fmi_floor_us(path: Path, steps: int) -> float:
         instance.close()
 
 
-def master_us_per_fmu_step(path: Path, steps: int, chain: int = 4,
-                           stepping: str = "python") -> float:
-    """Our master's wall time per FMU and step on a chain of ``chain`` FMUs ``path``, with
-    the Python or the compiled stepping loop."""
+def noop_chain(path: Path, steps: int, chain: int = 4) -> System:
+    """``chain`` FMUs ``path`` in a row (``y`` to ``u``), ``steps`` steps of 1 ms."""
     system = System("noop-chain", step=1e-3, stop=steps * 1e-3, resolver=package_fmus)
     for i in range(chain):
         system.add(f"n{i}", str(path))
         if i:
             system.connect(f"n{i - 1}.y", f"n{i}.u")
-    results = Master(system.resolve(), stepping=stepping).run()
+    return system.resolve()
+
+
+def master_us_per_fmu_step(path: Path, steps: int, chain: int = 4,
+                           stepping: str = "python") -> float:
+    """Our master's wall time per FMU and step on a chain of ``chain`` FMUs ``path``, with
+    the Python or the compiled stepping loop."""
+    results = Master(noop_chain(path, steps, chain), stepping=stepping).run()
     return results.info["wall_time_s"] / (steps * chain) * 1e6
 
 
