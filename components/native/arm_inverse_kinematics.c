@@ -18,10 +18,10 @@ int arm_inverse_kinematics(const ArmModel *arm, const double x[3], double max_co
                            double q[3], Repr repr, char *error, size_t size) {
     const double px = x[0], py = x[1], pz = x[2];
     const double d1 = arm->p[0], a2 = arm->p[1], a3 = arm->p[2];
-    char point[160];
-    checks_list(3, x, repr, point, sizeof point);
+    char point[160];  /* x in the messages, written only for one */
     double rho = python_hypot(px, py);
     if (rho <= 1e-9 * (a2 + a3)) {
+        checks_list(3, x, repr, point, sizeof point);
         snprintf(error, size, "x = %s m is on the joint-1 axis (shoulder singularity: q1 is "
                  "undefined)", point);
         return -1;
@@ -31,6 +31,7 @@ int arm_inverse_kinematics(const ArmModel *arm, const double x[3], double max_co
     const double distance = python_hypot(rho, zs);
     const double cos3 = (distance * distance - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
     if (fabs(cos3) > 1.0 + 1e-12) {
+        checks_list(3, x, repr, point, sizeof point);
         snprintf(error, size, "x = %s m is out of reach: its distance from the shoulder "
                  "(0, 0, %g) is %.6g m, the reachable range is [%.6g, %.6g] m", point, d1,
                  distance, fabs(a2 - a3), a2 + a3);
@@ -51,6 +52,7 @@ int arm_inverse_kinematics(const ArmModel *arm, const double x[3], double max_co
     if (max_condition > 0.0) {
         const double kappa = arm_model_condition_number(arm, q);
         if (!(kappa <= max_condition)) {
+            checks_list(3, x, repr, point, sizeof point);
             snprintf(error, size, "x = %s m is too close to a kinematic singularity: the "
                      "Jacobian condition number there is %.4g, the bound is %g", point, kappa,
                      max_condition);

@@ -300,20 +300,20 @@ int mechanism_inverse_motion(const ClosedChainMechanism *m, const double *const 
     double r[MECHANISM_MAX_JOINTS], j[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS], worst;
     double *eta = motion[0];
     const double *x = task[0];
-    char pose[160];
+    char pose[160];  /* the task pose of the messages, written only for one */
     if (guess != NULL) {
         memcpy(eta, guess, (size_t)size_n * sizeof *eta);
     } else if ((m->kind == &TWO_RPR ? two_rpr_initial_guess(m, x, eta, repr, error, size)
                                     : five_bar_initial_guess(m, x, eta, repr, error, size)) != 0) {
         return -1;
     }
-    checks_list(n, x, repr, pose, sizeof pose);
     int finite = 1, iteration;
     for (iteration = 0; iteration < IK_ITERATIONS; iteration++) {
         worst = residual(m, eta, x, r);
         if (worst < IK_TOLERANCE) break;
         mechanism_jacobian(m, eta, j);
         if (dense_solve(size_n, j, r) != 0) {
+            checks_list(n, x, repr, pose, sizeof pose);
             snprintf(error, size, "WorkspaceError: task pose x = %s is at a singularity of the "
                      "kinematic Jacobian", pose);
             return -1;
@@ -326,6 +326,7 @@ int mechanism_inverse_motion(const ClosedChainMechanism *m, const double *const 
     }
     if (iteration == IK_ITERATIONS) worst = residual(m, eta, x, r);
     if (!finite || worst > 1e3 * IK_TOLERANCE + 1e-10) {
+        checks_list(n, x, repr, pose, sizeof pose);
         snprintf(error, size, "WorkspaceError: task pose x = %s is outside the workspace of the "
                  "%s (inverse kinematics did not converge)", pose, m->kind->name);
         return -1;

@@ -1,6 +1,7 @@
 /* The shared ports of the closed-chain FMUs (see closed_chain_ports.h). */
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "closed_chain_ports.h"
 
@@ -13,6 +14,12 @@ const char *ports_prefix(const MechanismKind *kind) {
 
 const char *const *ports_actuator_names(const MechanismKind *kind) {
     return ACTUATOR_NAMES[kind == &TWO_RPR ? 0 : 1];
+}
+
+void ports_rate_name(const char *name, char out[PORTS_NAME_SIZE]) {
+    size_t length = strlen(name);
+    memcpy(out, name, length);
+    memcpy(out + length, "_dot", sizeof "_dot");
 }
 
 int ports_build_mechanism(Block *block, ClosedChainMechanism *mechanism) {

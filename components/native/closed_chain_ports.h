@@ -18,6 +18,13 @@ const char *ports_prefix(const MechanismKind *kind);
 /* The mechanism's actuator_names, in actuator order. */
 const char *const *ports_actuator_names(const MechanismKind *kind);
 
+/* The longest port name of a joint or an actuator with its rate suffix and its zero. */
+#define PORTS_NAME_SIZE 16
+
+/* "<name>_dot": the port of the rate of the joint or actuator port ``name`` (named
+ * without formatting: the ports are looked up every step). */
+void ports_rate_name(const char *name, char out[PORTS_NAME_SIZE]);
+
 /* build_mechanism: the mechanism of the parameters mechanism and <prefix>.*; 0, or -1
  * reported as the Python build reports the ValueError. */
 int ports_build_mechanism(Block *block, ClosedChainMechanism *mechanism);

@@ -7,13 +7,78 @@
 
 #include "block.h"
 
-int block_index(const Block *block, const char *name) {
-    for (size_t i = 0; i < block->count; i++)
-        if (strcmp(block->variables[i].name, name) == 0) return (int)i;
+/* FNV-1a of the first ``length`` characters of ``name``: the home slot of a name in
+ * the block's tables. */
+static unsigned name_hash(const char *name, size_t length) {
+    unsigned hash = 2166136261u;
+    for (size_t i = 0; i < length; i++) hash = (hash ^ (unsigned char)name[i]) * 16777619u;
+    return hash & (BLOCK_SLOTS - 1);
+}
+
+/* A free slot of ``table`` from the home of the first ``length`` characters of name. */
+static unsigned free_slot(const unsigned short table[BLOCK_SLOTS], const char *name,
+                          size_t length) {
+    unsigned slot = name_hash(name, length);
+    while (table[slot] != 0) slot = (slot + 1) & (BLOCK_SLOTS - 1);
+    return slot;
+}
+
+/* "name[index]" (index 1 .. 999) into element, of at most size bytes; 0 if too long. */
+static int element_name(const char *name, int index, char *element, size_t size) {
+    size_t length = strlen(name);
+    if (length + 6 > size) return 0;
+    memcpy(element, name, length);
+    element[length++] = '[';
+    if (index >= 100) element[length++] = (char)('0' + index / 100);
+    if (index >= 10) element[length++] = (char)('0' + index / 10 % 10);
+    element[length++] = (char)('0' + index % 10);
+    element[length++] = ']';
+    element[length] = '\0';
+    return 1;
+}
+
+/* The tables of names: every variable at the first free slot from the home of its name
+ * (the names of a model description are unique), and every vector "v" at the home of
+ * its name, with the position of v[1] and how many of v[1], v[2], ... follow it in the
+ * table. */
+static void index_names(Block *block) {
+    block->indexed = 1;
+    if (block->count > BLOCK_SLOTS / 4 * 3) return;
+    for (size_t i = 0; i < block->count; i++) {
+        const char *name = block->variables[i].name;
+        size_t length = strlen(name);
+        block->slots[free_slot(block->slots, name, length)] = (unsigned short)(i + 1);
+        if (length <= 3 || strcmp(name + length - 3, "[1]") != 0) continue;
+        char base[64], element[64];
+        size_t elements = 1;
+        if (length - 3 >= sizeof base) continue;
+        memcpy(base, name, length - 3);
+        base[length - 3] = '\0';
+        while (i + elements < block->count && elements < 255 &&
+                element_name(base, (int)elements + 1, element, sizeof element) &&
+                strcmp(block->variables[i + elements].name, element) == 0)
+            elements++;
+        unsigned slot = free_slot(block->vectors, base, length - 3);
+        block->vectors[slot] = (unsigned short)(i + 1);
+        block->vector_sizes[slot] = (unsigned char)elements;
+    }
+}
+
+int block_index(Block *block, const char *name) {
+    if (!block->indexed) index_names(block);
+    if (block->count > BLOCK_SLOTS / 4 * 3) {
+        for (size_t i = 0; i < block->count; i++)
+            if (strcmp(block->variables[i].name, name) == 0) return (int)i;
+        return -1;
+    }
+    for (unsigned slot = name_hash(name, strlen(name)); block->slots[slot] != 0;
+            slot = (slot + 1) & (BLOCK_SLOTS - 1))
+        if (strcmp(block->variables[block->slots[slot] - 1].name, name) == 0)
+            return block->slots[slot] - 1;
     return -1;
 }
 
-double block_value(const Block *block, const char *name) {
+double block_value(Block *block, const char *name) {
     return block->values[block_index(block, name)];
 }
 
@@ -21,26 +86,45 @@ void block_set(Block *block, const char *name, double value) {
     block->values[block_index(block, name)] = value;
 }
 
-/* The position of the element ``name[index]``. */
-static int element_index(const Block *block, const char *name, int index) {
-    char element[64];
-    snprintf(element, sizeof element, "%s[%d]", name, index);
-    return block_index(block, element);
+/* The position of name[1] if name[1] .. name[size] follow each other in the table, else
+ * -1 (their positions are then looked up one by one). */
+static int vector_index(Block *block, const char *name, int size) {
+    if (!block->indexed) index_names(block);
+    size_t length = strlen(name);
+    if (block->count > BLOCK_SLOTS / 4 * 3) return -1;
+    for (unsigned slot = name_hash(name, length); block->vectors[slot] != 0;
+            slot = (slot + 1) & (BLOCK_SLOTS - 1)) {
+        const char *first = block->variables[block->vectors[slot] - 1].name;
+        if (strncmp(first, name, length) == 0 && first[length] == '[')
+            return block->vector_sizes[slot] >= size ? block->vectors[slot] - 1 : -1;
+    }
+    return -1;
 }
 
-void block_vector(const Block *block, const char *name, int size, double *out) {
-    for (int i = 0; i < size; i++) out[i] = block->values[element_index(block, name, i + 1)];
+/* The position of the element ``name[index]``. */
+static int element_index(Block *block, const char *name, int index) {
+    char element[64];
+    return element_name(name, index, element, sizeof element) ? block_index(block, element)
+                                                               : -1;
+}
+
+void block_vector(Block *block, const char *name, int size, double *out) {
+    int first = vector_index(block, name, size);
+    for (int i = 0; i < size; i++)
+        out[i] = block->values[first >= 0 ? first + i : element_index(block, name, i + 1)];
 }
 
 void block_set_vector(Block *block, const char *name, int size, const double *values) {
-    for (int i = 0; i < size; i++) block->values[element_index(block, name, i + 1)] = values[i];
+    int first = vector_index(block, name, size);
+    for (int i = 0; i < size; i++)
+        block->values[first >= 0 ? first + i : element_index(block, name, i + 1)] = values[i];
 }
 
-int block_choice(const Block *block, const char *name) {
+int block_choice(Block *block, const char *name) {
     return (int)block->values[block_index(block, name)];
 }
 
-const char *block_text(const Block *block, const char *name) {
+const char *block_text(Block *block, const char *name) {
     return block->texts + (size_t)block_index(block, name) * BLOCK_TEXT_SIZE;
 }
 

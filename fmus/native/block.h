@@ -46,6 +46,10 @@ typedef struct {
 
 typedef struct Block Block;
 
+/* The slots of a block's table of names (a power of two): tables of more than three
+ * quarters of it are searched name by name instead. */
+#define BLOCK_SLOTS 256
+
 typedef struct {
     /* Create the component from the parameters; 0 or an error reported. */
     int (*build)(Block *block);
@@ -74,11 +78,19 @@ struct Block {
     void *state;            /* the model's, state_size bytes */
     char *error;            /* the failure of the instance, or NULL */
     size_t error_size;
+    /* The lookup of a variable by name (block_index) and of a vector's elements by the
+     * vector's name (block_vector): open-addressing hash tables of positions + 1 (0: an
+     * empty slot), filled on the first lookup (indexed; zero where the instance creates
+     * the block); for a vector v the position of v[1] and how many elements follow. */
+    int indexed;
+    unsigned short slots[BLOCK_SLOTS], vectors[BLOCK_SLOTS];
+    unsigned char vector_sizes[BLOCK_SLOTS];
 };
 
-/* The value of variable ``name`` (its position in the table; -1 if unknown). */
-int block_index(const Block *block, const char *name);
-double block_value(const Block *block, const char *name);
+/* The value of variable ``name`` (its position in the table; -1 if unknown), found by
+ * its hash (the block's table of names, made on the first lookup). */
+int block_index(Block *block, const char *name);
+double block_value(Block *block, const char *name);
 void block_set(Block *block, const char *name, double value);
 
 /* The inputs ``names`` (``count`` of them) into ``values``, refusing NaN and Inf as
@@ -87,8 +99,10 @@ void block_set(Block *block, const char *name, double value);
 int block_finite_inputs(Block *block, const char *const names[], size_t count,
                         double values[]);
 
-/* The vector ``name`` ("name[1]" .. "name[size]") read into ``out``, and written. */
-void block_vector(const Block *block, const char *name, int size, double *out);
+/* The vector ``name`` ("name[1]" .. "name[size]") read into ``out``, and written (found
+ * by the vector's name where its elements follow each other in the table, else element
+ * by element). */
+void block_vector(Block *block, const char *name, int size, double *out);
 void block_set_vector(Block *block, const char *name, int size, const double *values);
 
 /* The input vector ``name`` (block_vector) into ``out``, refusing NaN and Inf as
@@ -98,8 +112,8 @@ int block_finite_vector(Block *block, const char *name, int size, double *out);
 
 /* The position in its choices of the string parameter ``name`` (valid once the
  * parameters are checked, that is in build and after), and its text. */
-int block_choice(const Block *block, const char *name);
-const char *block_text(const Block *block, const char *name);
+int block_choice(Block *block, const char *name);
+const char *block_text(Block *block, const char *name);
 
 /* fmus/block.py, check_sample_time: 0, or an error reported if the communication step h
  * differs from the parameter ``name`` (the model's sample time, ``what`` in the message). */

@@ -36,13 +36,9 @@ static const char *const JOINTS[] = {"theta1", "theta2", "theta3", "theta4", "ze
 static int build(Block *block) {
     Plant *plant = block->state;
     double x0[3];
-    char name[16], error[1024];
+    char error[1024];
     if (ports_build_mechanism(block, &plant->mechanism) != 0) return -1;
-    const MechanismKind *kind = plant->mechanism.kind;
-    for (int i = 0; i < kind->actuators; i++) {
-        snprintf(name, sizeof name, "x0[%d]", i + 1);
-        x0[i] = block_value(block, name);
-    }
+    block_vector(block, "x0", plant->mechanism.kind->actuators, x0);
     if (mechanism_inverse_kinematics(&plant->mechanism, x0, plant->eta, block_repr, error,
                                      sizeof error) != 0)
         return block_model_error(block, error);
@@ -68,11 +64,11 @@ static int advance(Block *block, double t, double h) {
     const ClosedChainMechanism *m = &plant->mechanism;
     const MechanismKind *kind = m->kind;
     double force[3], rate[3], eta[MECHANISM_MAX_JOINTS], eta_d[MECHANISM_MAX_JOINTS];
-    char name[16], forces[256];
+    char name[PORTS_NAME_SIZE], forces[256];
     for (int k = 0; k < kind->actuators; k++)
         if (block_finite_inputs(block, &ports_actuator_names(kind)[k], 1, &force[k]) != 0) return -1;
     for (int k = 0; k < kind->actuators; k++) {
-        snprintf(name, sizeof name, "%s_dot", ports_actuator_names(kind)[k]);
+        ports_rate_name(ports_actuator_names(kind)[k], name);
         if (block_finite_inputs(block, (const char *const[]){name}, 1, &rate[k]) != 0) return -1;
     }
     memcpy(eta, plant->eta, sizeof eta);
@@ -86,7 +82,6 @@ static int advance(Block *block, double t, double h) {
         finite = finite && isfinite(eta[i]) && isfinite(eta_d[i]);
         if (fabs(eta_d[i]) > fastest) fastest = fabs(eta_d[i]);
     }
-    forces_text(kind, force, forces, sizeof forces);
     if (!finite || fastest > max_speed) {
         char rates[256];
         size_t used = (size_t)snprintf(rates, sizeof rates, "[");
@@ -97,6 +92,7 @@ static int advance(Block *block, double t, double h) {
                                      value);
         }
         if (used < sizeof rates) snprintf(rates + used, sizeof rates - used, "]");
+        forces_text(kind, force, forces, sizeof forces);
         return block_invalid(block, "the motion diverged in the step from t = %.6g s (joint "
                              "rates %s exceed max_speed = %g); actuator forces %s", t, rates,
                              max_speed, forces);
@@ -116,6 +112,7 @@ static int advance(Block *block, double t, double h) {
                                      q);
         }
         mechanism_stroke(m, &lo, &hi);
+        forces_text(kind, force, forces, sizeof forces);
         return block_invalid(block, "leg %s left its stroke %g < zeta <= %g m in the step from "
                              "t = %.6g s (stroke_error = on); actuator forces %s", legs, lo, hi,
                              t, forces);
@@ -131,18 +128,18 @@ static int compute_outputs(Block *block) {
     const MechanismKind *kind = m->kind;
     double value, x[3] = {0.0}, v[3] = {0.0}, j[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS];
     double phi[MECHANISM_MAX_JOINTS], residual = 0.0;
-    char name[32];
+    char name[PORTS_NAME_SIZE];
     static const char *const TASK[3][2] = {{"x_P", "v_xP"}, {"y_P", "v_yP"},
                                            {"phi_P", "omega_P"}};
     for (int k = 0; k < 4; k++)
         if (block_finite_inputs(block, &PORT_ACTUATORS[k], 1, &value) != 0) return -1;
     for (int i = 0; i < 6; i++) {
-        snprintf(name, sizeof name, "%s_dot", JOINTS[i]);
+        ports_rate_name(JOINTS[i], name);
         block_set(block, JOINTS[i], 0.0);
         block_set(block, name, 0.0);
     }
     for (int i = 0; i < kind->joints; i++) {
-        snprintf(name, sizeof name, "%s_dot", kind->joint_names[i]);
+        ports_rate_name(kind->joint_names[i], name);
         block_set(block, kind->joint_names[i], plant->eta[i]);
         block_set(block, name, plant->eta_d[i]);
     }

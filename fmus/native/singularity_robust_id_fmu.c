@@ -82,7 +82,7 @@ static int compute_outputs(Block *block) {
     const ClosedChainMechanism *m = &id->mechanism;
     const MechanismKind *kind = m->kind;
     double x[4][3], motion[4][MECHANISM_MAX_JOINTS];
-    char error[1024], name[32];
+    char error[1024], name[PORTS_NAME_SIZE];
     for (int level = 0; level < 4; level++)
         if (task(block, kind, level, x[level]) != 0) return -1;
     const double *const desired[4] = {x[0], x[1], x[2], x[3]};
@@ -102,12 +102,12 @@ static int compute_outputs(Block *block) {
     memcpy(id->solution, motion[0], sizeof id->solution);  /* pending: a get changes no state */
     id->has_solution = 1;
     for (int k = 0; k < 4; k++) {
-        snprintf(name, sizeof name, "%s_dot", PORT_ACTUATORS[k]);
+        ports_rate_name(PORT_ACTUATORS[k], name);
         block_set(block, PORT_ACTUATORS[k], 0.0);
         block_set(block, name, 0.0);
     }
     for (int k = 0; k < kind->actuators; k++) {
-        snprintf(name, sizeof name, "%s_dot", ports_actuator_names(kind)[k]);
+        ports_rate_name(ports_actuator_names(kind)[k], name);
         block_set(block, ports_actuator_names(kind)[k], r.tau[k]);
         block_set(block, name, r.tau_dot[k]);
     }
@@ -118,13 +118,14 @@ static int compute_outputs(Block *block) {
     block_set(block, "consistency_residual", r.consistency_residual);
     block_set(block, "condition_number",  /* min(cond, 1e300): NaN stays */
               r.condition_number > 1e300 ? 1e300 : r.condition_number);
+    double singular[SINGULARITY_COUNT], measures[SINGULARITY_COUNT];
     for (int i = 0; i < SINGULARITY_COUNT; i++) {
         int measured = i < kind->singularity_count;
-        snprintf(name, sizeof name, "singular[%d]", i + 1);
-        block_set(block, name, measured && r.singular[i] ? 1.0 : 0.0);
-        snprintf(name, sizeof name, "singularity_measure[%d]", i + 1);
-        block_set(block, name, measured ? r.measures[i] : 0.0);
+        singular[i] = measured && r.singular[i] ? 1.0 : 0.0;
+        measures[i] = measured ? r.measures[i] : 0.0;
     }
+    block_set_vector(block, "singular", SINGULARITY_COUNT, singular);
+    block_set_vector(block, "singularity_measure", SINGULARITY_COUNT, measures);
     return 0;
 }
 
