@@ -336,6 +336,12 @@ int mechanism_inverse_motion(const ClosedChainMechanism *m, const double *const 
      * LinAlgError for a singular J). */
     double rates[2][MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS];
     double product[MECHANISM_MAX_JOINTS], second[MECHANISM_MAX_JOINTS];
+    int pivots[MECHANISM_MAX_JOINTS];
+    mechanism_jacobian(m, eta, j);  /* J(eta), factored once for the three levels */
+    if (dense_factor(size_n, j, pivots) != 0) {
+        snprintf(error, size, "LinAlgError: Singular matrix");
+        return -1;
+    }
     for (int level = 1; level <= 3; level++) {
         double *out = motion[level];
         for (int i = 0; i < size_n; i++)
@@ -350,11 +356,7 @@ int mechanism_inverse_motion(const ClosedChainMechanism *m, const double *const 
             dense_multiply(size_n, size_n, rates[1], motion[1], second);
             for (int i = 0; i < size_n; i++) out[i] = out[i] - 2.0 * product[i] - second[i];
         }
-        mechanism_jacobian(m, eta, j);
-        if (dense_solve(size_n, j, out) != 0) {
-            snprintf(error, size, "LinAlgError: Singular matrix");
-            return -1;
-        }
+        dense_solve_factored(size_n, j, pivots, out);
     }
     return m->kind == &TWO_RPR ? two_rpr_check_stroke(m, eta, x, repr, error, size) : 0;
 }

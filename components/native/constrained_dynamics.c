@@ -62,12 +62,13 @@ static int correction(const ClosedChainMechanism *m, const double *w, const doub
 int constrained_project(const ClosedChainMechanism *m, double *eta, double *eta_d) {
     int size = m->kind->joints, n = m->kind->actuators;
     double mass[MAX * MAX], w[MAX * MAX], phi[MAX], delta[MAX], j[MAX * MAX], g_eta_d[MAX];
+    int pivots[MAX];
     mechanism_mass_matrix(m, eta, mass);
+    if (dense_factor(size, mass, pivots) != 0) return -1;
     for (int c = 0; c < size; c++) {  /* W = M^-1, column by column */
-        double a[MAX * MAX], e[MAX] = {0.0};
-        memcpy(a, mass, sizeof mass);
+        double e[MAX] = {0.0};
         e[c] = 1.0;
-        if (dense_solve(size, a, e) != 0) return -1;
+        dense_solve_factored(size, mass, pivots, e);
         for (int i = 0; i < size; i++) w[i * size + c] = e[i];
     }
     for (int iteration = 0; iteration < CONSTRAINED_PROJECTION_ITERATIONS; iteration++) {

@@ -147,12 +147,14 @@ void inverse_dynamics(const ClosedChainMechanism *mech, const double *const moti
         for (int i = 0; i < size; i++) matrix[k * size + i] = scale * b[i];
         result->tau[k] = scale * q;
     }
+    int pivots[N_MAX];  /* the matrix factored once, for tau and tau_dot */
     memcpy(work, matrix, sizeof work);
-    if (dense_solve(size, work, result->tau) != 0) {  /* numpy's LinAlgError */
+    if (dense_factor(size, work, pivots) != 0) {  /* numpy's LinAlgError */
         for (int i = 0; i < size; i++) result->tau[i] = result->tau_dot[i] = NAN;
         result->condition_number = INFINITY;
         return;
     }
+    dense_solve_factored(size, work, pivots, result->tau);
     dense_multiply(size, size, a_t_dot, result->tau, u);
     for (int i = 0; i < size; i++) result->tau_dot[i] = d.rhs_dot[i] - u[i];
     if (result->in_band) {
@@ -160,7 +162,6 @@ void inverse_dynamics(const ClosedChainMechanism *mech, const double *const moti
         double q_dot = modified_equation_rate(mech, motion, &d, a_t, a_t_dot, c, c_dot, b_dot);
         result->tau_dot[k] = scale * (q_dot - dot(size, b_dot, result->tau));
     }
-    memcpy(work, matrix, sizeof work);
-    dense_solve(size, work, result->tau_dot);
+    dense_solve_factored(size, work, pivots, result->tau_dot);
     result->condition_number = condition_number(size, matrix);
 }
