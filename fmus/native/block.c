@@ -173,15 +173,24 @@ void block_repr(double value, char *out, size_t size) {
     }
 }
 
-int block_finite_inputs(Block *block, const char *const names[], size_t count,
-                        double values[]) {
+int block_finite_at(Block *block, const int positions[], size_t count, double values[]) {
     for (size_t i = 0; i < count; i++) {
-        values[i] = block_value(block, names[i]);
+        values[i] = block->values[positions[i]];
         if (!isfinite(values[i])) {
             char text[8];
             block_repr(values[i], text, sizeof text);
-            return block_invalid(block, "input %s = %s is not finite", names[i], text);
+            return block_invalid(block, "input %s = %s is not finite",
+                                 block->variables[positions[i]].name, text);
         }
+    }
+    return 0;
+}
+
+int block_finite_inputs(Block *block, const char *const names[], size_t count,
+                        double values[]) {
+    for (size_t i = 0; i < count; i++) {
+        int position = block_index(block, names[i]);
+        if (block_finite_at(block, &position, 1, &values[i]) != 0) return -1;
     }
     return 0;
 }

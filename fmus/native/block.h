@@ -99,6 +99,10 @@ void block_set(Block *block, const char *name, double value);
 int block_finite_inputs(Block *block, const char *const names[], size_t count,
                         double values[]);
 
+/* block_finite_inputs of the variables at ``positions`` (their block_index), for a model
+ * that finds its ports once, when it is built. */
+int block_finite_at(Block *block, const int positions[], size_t count, double values[]);
+
 /* The vector ``name`` ("name[1]" .. "name[size]") read into ``out``, and written (found
  * by the vector's name where its elements follow each other in the table, else element
  * by element). */

@@ -16,9 +16,27 @@
 #include "dense.h"
 #include "ClosedChainPlant_variables.h"
 
+/* The ports of closed_chain_ports (JOINT_UNITS), in their order. */
+static const char *const JOINTS[] = {"theta1", "theta2", "theta3", "theta4", "zeta1", "zeta2"};
+/* The task ports: the pose of P and its rate. */
+static const char *const TASK[3][2] = {{"x_P", "v_xP"}, {"y_P", "v_yP"}, {"phi_P", "omega_P"}};
+
+/* The positions (block_index) of the ports the step and the outputs read and write,
+ * found when the plant is built (the same in every process: a saved state holds them). */
+typedef struct {
+    int actuators[4];              /* PORT_ACTUATORS */
+    int forces[3], rates[3];       /* the mechanism's actuators and their rates */
+    int joints[6], joint_rates[6]; /* JOINTS and their rates */
+    int eta[MECHANISM_MAX_JOINTS], eta_d[MECHANISM_MAX_JOINTS];  /* the mechanism's */
+    int task[3][2], closure_residual, det_a, singularity_angle, out_of_stroke;
+} Ports;
+
 typedef struct {
     ClosedChainMechanism mechanism;
     double eta[MECHANISM_MAX_JOINTS], eta_d[MECHANISM_MAX_JOINTS];
+    double max_speed;            /* the parameters the step reads */
+    int substeps, stroke_error;  /* stroke_error = on */
+    Ports ports;
 } Plant;
 
 /* The plant of the block's state. A saved state holds its bytes, which may be
@@ -30,8 +48,31 @@ static Plant *plant_of(Block *block) {
     return plant;
 }
 
-/* The ports of closed_chain_ports (JOINT_UNITS), in their order. */
-static const char *const JOINTS[] = {"theta1", "theta2", "theta3", "theta4", "zeta1", "zeta2"};
+static void find_ports(Block *block, const MechanismKind *kind, Ports *ports) {
+    char name[PORTS_NAME_SIZE];
+    for (int k = 0; k < 4; k++) ports->actuators[k] = block_index(block, PORT_ACTUATORS[k]);
+    for (int k = 0; k < kind->actuators; k++) {
+        ports->forces[k] = block_index(block, ports_actuator_names(kind)[k]);
+        ports_rate_name(ports_actuator_names(kind)[k], name);
+        ports->rates[k] = block_index(block, name);
+    }
+    for (int i = 0; i < 6; i++) {
+        ports->joints[i] = block_index(block, JOINTS[i]);
+        ports_rate_name(JOINTS[i], name);
+        ports->joint_rates[i] = block_index(block, name);
+    }
+    for (int i = 0; i < kind->joints; i++) {
+        ports->eta[i] = block_index(block, kind->joint_names[i]);
+        ports_rate_name(kind->joint_names[i], name);
+        ports->eta_d[i] = block_index(block, name);
+    }
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 2; k++) ports->task[i][k] = block_index(block, TASK[i][k]);
+    ports->closure_residual = block_index(block, "closure_residual");
+    ports->det_a = block_index(block, "det_A");
+    ports->singularity_angle = block_index(block, "singularity_angle");
+    ports->out_of_stroke = block_index(block, "out_of_stroke");
+}
 
 static int build(Block *block) {
     Plant *plant = block->state;
@@ -43,6 +84,10 @@ static int build(Block *block) {
                                      sizeof error) != 0)
         return block_model_error(block, error);
     memset(plant->eta_d, 0, sizeof plant->eta_d);
+    plant->substeps = (int)block_value(block, "substeps");
+    plant->max_speed = block_value(block, "max_speed");
+    plant->stroke_error = strcmp(block_text(block, "stroke_error"), "on") == 0;
+    find_ports(block, plant->mechanism.kind, &plant->ports);
     return 0;
 }
 
@@ -64,20 +109,16 @@ static int advance(Block *block, double t, double h) {
     const ClosedChainMechanism *m = &plant->mechanism;
     const MechanismKind *kind = m->kind;
     double force[3], rate[3], eta[MECHANISM_MAX_JOINTS], eta_d[MECHANISM_MAX_JOINTS];
-    char name[PORTS_NAME_SIZE], forces[256];
-    for (int k = 0; k < kind->actuators; k++)
-        if (block_finite_inputs(block, &ports_actuator_names(kind)[k], 1, &force[k]) != 0) return -1;
-    for (int k = 0; k < kind->actuators; k++) {
-        ports_rate_name(ports_actuator_names(kind)[k], name);
-        if (block_finite_inputs(block, (const char *const[]){name}, 1, &rate[k]) != 0) return -1;
-    }
+    char forces[256];
+    if (block_finite_at(block, plant->ports.forces, (size_t)kind->actuators, force) != 0 ||
+            block_finite_at(block, plant->ports.rates, (size_t)kind->actuators, rate) != 0)
+        return -1;
     memcpy(eta, plant->eta, sizeof eta);
     memcpy(eta_d, plant->eta_d, sizeof eta_d);
-    if (constrained_step(m, eta, eta_d, h, force, rate,
-                         (int)block_value(block, "substeps")) != 0)
+    if (constrained_step(m, eta, eta_d, h, force, rate, plant->substeps) != 0)
         return block_model_error(block, "LinAlgError: Singular matrix");
     int finite = 1;
-    double fastest = 0.0, max_speed = block_value(block, "max_speed");
+    double fastest = 0.0, max_speed = plant->max_speed;
     for (int i = 0; i < kind->joints; i++) {
         finite = finite && isfinite(eta[i]) && isfinite(eta_d[i]);
         if (fabs(eta_d[i]) > fastest) fastest = fabs(eta_d[i]);
@@ -97,8 +138,7 @@ static int advance(Block *block, double t, double h) {
                              "rates %s exceed max_speed = %g); actuator forces %s", t, rates,
                              max_speed, forces);
     }
-    if (mechanism_stroke_violations(m, eta, NULL) > 0 &&
-            strcmp(block_text(block, "stroke_error"), "on") == 0) {
+    if (mechanism_stroke_violations(m, eta, NULL) > 0 && plant->stroke_error) {
         char legs[256];
         double lo, hi;
         size_t used = 0;
@@ -126,39 +166,32 @@ static int compute_outputs(Block *block) {
     const Plant *plant = plant_of(block);
     const ClosedChainMechanism *m = &plant->mechanism;
     const MechanismKind *kind = m->kind;
-    double value, x[3] = {0.0}, v[3] = {0.0}, j[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS];
-    double phi[MECHANISM_MAX_JOINTS], residual = 0.0;
-    char name[PORTS_NAME_SIZE];
-    static const char *const TASK[3][2] = {{"x_P", "v_xP"}, {"y_P", "v_yP"},
-                                           {"phi_P", "omega_P"}};
-    for (int k = 0; k < 4; k++)
-        if (block_finite_inputs(block, &PORT_ACTUATORS[k], 1, &value) != 0) return -1;
-    for (int i = 0; i < 6; i++) {
-        ports_rate_name(JOINTS[i], name);
-        block_set(block, JOINTS[i], 0.0);
-        block_set(block, name, 0.0);
-    }
+    const Ports *ports = &plant->ports;
+    double *values = block->values, inputs[4], x[3] = {0.0}, v[3] = {0.0};
+    double j[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS], phi[MECHANISM_MAX_JOINTS];
+    double residual = 0.0;
+    if (block_finite_at(block, ports->actuators, 4, inputs) != 0) return -1;
+    for (int i = 0; i < 6; i++) values[ports->joints[i]] = values[ports->joint_rates[i]] = 0.0;
     for (int i = 0; i < kind->joints; i++) {
-        ports_rate_name(kind->joint_names[i], name);
-        block_set(block, kind->joint_names[i], plant->eta[i]);
-        block_set(block, name, plant->eta_d[i]);
+        values[ports->eta[i]] = plant->eta[i];
+        values[ports->eta_d[i]] = plant->eta_d[i];
     }
     mechanism_task(m, plant->eta, x);
     mechanism_jacobian(m, plant->eta, j);
     dense_multiply(kind->actuators, kind->joints, j, plant->eta_d, v);  /* Gamma_P eta_d */
     for (int i = 0; i < 3; i++) {
-        block_set(block, TASK[i][0], x[i]);
-        block_set(block, TASK[i][1], v[i]);
+        values[ports->task[i][0]] = x[i];
+        values[ports->task[i][1]] = v[i];
     }
     mechanism_closure(m, plant->eta, phi);
     for (int i = 0; i < kind->joints - kind->actuators; i++) {  /* np.max: NaN if any is */
         if (isnan(phi[i]) || isnan(residual)) residual = NAN;
         else if (fabs(phi[i]) > residual) residual = fabs(phi[i]);
     }
-    block_set(block, "closure_residual", residual);
-    block_set(block, "det_A", mechanism_det_a(m, plant->eta));
-    block_set(block, "singularity_angle", mechanism_singularity_angle(m, plant->eta));
-    block_set(block, "out_of_stroke", mechanism_stroke_violations(m, plant->eta, NULL) ? 1.0 : 0.0);
+    values[ports->closure_residual] = residual;
+    values[ports->det_a] = mechanism_det_a(m, plant->eta);
+    values[ports->singularity_angle] = mechanism_singularity_angle(m, plant->eta);
+    values[ports->out_of_stroke] = mechanism_stroke_violations(m, plant->eta, NULL) ? 1.0 : 0.0;
     return 0;
 }
 

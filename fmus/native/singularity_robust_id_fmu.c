@@ -16,32 +16,77 @@
 #include "inverse_dynamics.h"
 #include "SingularityRobustID_variables.h"
 
+/* SINGULARITY_COUNT of closed_chain_ports. */
+#define SINGULARITY_COUNT 2
+
+/* The positions (block_index) of the outputs, found when the model is built (the same in
+ * every process: a saved state holds them). */
+typedef struct {
+    int actuators[4], actuator_rates[4];  /* PORT_ACTUATORS and their rates */
+    int forces[3], rates[3];              /* the mechanism's actuators and their rates */
+    int lambda[2], singularity_angle, in_band, consistency_residual, condition_number;
+    int singular[SINGULARITY_COUNT], measures[SINGULARITY_COUNT];
+} Ports;
+
 typedef struct {
     ClosedChainMechanism mechanism;
     /* The Newton guess (the solution of the last step) and the pending solution of the
      * last evaluation; has_guess 0: the mechanism's initial guess. */
     double guess[MECHANISM_MAX_JOINTS], solution[MECHANISM_MAX_JOINTS];
     int has_guess, has_solution;
+    double phi, eps, force_limit;  /* the parameters the evaluation reads */
+    int robust;                    /* mode = robust */
+    Ports ports;
 } Id;
 
 /* DESIRED: the desired motion of P, x_d[1..2] to j_d[1..2]. */
 static const char *const DESIRED[4] = {"x_d", "v_d", "a_d", "j_d"};
-/* SINGULARITY_COUNT of closed_chain_ports. */
-#define SINGULARITY_COUNT 2
 /* math.pi */
 static const double PI = 3.141592653589793;
+
+static void find_ports(Block *block, const MechanismKind *kind, Ports *ports) {
+    char name[32];
+    for (int k = 0; k < 4; k++) {
+        ports->actuators[k] = block_index(block, PORT_ACTUATORS[k]);
+        ports_rate_name(PORT_ACTUATORS[k], name);
+        ports->actuator_rates[k] = block_index(block, name);
+    }
+    for (int k = 0; k < kind->actuators; k++) {
+        ports->forces[k] = block_index(block, ports_actuator_names(kind)[k]);
+        ports_rate_name(ports_actuator_names(kind)[k], name);
+        ports->rates[k] = block_index(block, name);
+    }
+    ports->lambda[0] = block_index(block, "lambda[1]");
+    ports->lambda[1] = block_index(block, "lambda[2]");
+    ports->singularity_angle = block_index(block, "singularity_angle");
+    ports->in_band = block_index(block, "in_band");
+    ports->consistency_residual = block_index(block, "consistency_residual");
+    ports->condition_number = block_index(block, "condition_number");
+    for (int i = 0; i < SINGULARITY_COUNT; i++) {
+        snprintf(name, sizeof name, "singular[%d]", i + 1);
+        ports->singular[i] = block_index(block, name);
+        snprintf(name, sizeof name, "singularity_measure[%d]", i + 1);
+        ports->measures[i] = block_index(block, name);
+    }
+}
 
 static int build(Block *block) {
     Id *id = block->state;
     id->has_guess = id->has_solution = 0;
-    return ports_build_mechanism(block, &id->mechanism);
+    if (ports_build_mechanism(block, &id->mechanism) != 0) return -1;
+    id->phi = block_value(block, "phi");
+    id->eps = block_value(block, "eps");
+    id->force_limit = block_value(block, "force_limit");
+    id->robust = strcmp(block_text(block, "mode"), "robust") == 0;
+    find_ports(block, id->mechanism.kind, &id->ports);
+    return 0;
 }
 
 /* _task: the input vector ``name`` (finite_input), for the 2-RPR with the platform's
  * orientation phi (x_d) or 0 appended. */
-static int task(Block *block, const MechanismKind *kind, int level, double *x) {
+static int task(Block *block, const Id *id, int level, double *x) {
     if (block_finite_vector(block, DESIRED[level], 2, x) != 0) return -1;
-    if (kind->actuators == 3) x[2] = level == 0 ? block_value(block, "phi") : 0.0;
+    if (id->mechanism.kind->actuators == 3) x[2] = level == 0 ? id->phi : 0.0;
     return 0;
 }
 
@@ -81,10 +126,11 @@ static int compute_outputs(Block *block) {
     Id *id = block->state;
     const ClosedChainMechanism *m = &id->mechanism;
     const MechanismKind *kind = m->kind;
-    double x[4][3], motion[4][MECHANISM_MAX_JOINTS];
-    char error[1024], name[PORTS_NAME_SIZE];
+    const Ports *ports = &id->ports;
+    double *values = block->values, x[4][3], motion[4][MECHANISM_MAX_JOINTS];
+    char error[1024];
     for (int level = 0; level < 4; level++)
-        if (task(block, kind, level, x[level]) != 0) return -1;
+        if (task(block, id, level, x[level]) != 0) return -1;
     const double *const desired[4] = {x[0], x[1], x[2], x[3]};
     double *const solved[4] = {motion[0], motion[1], motion[2], motion[3]};
     if (mechanism_inverse_motion(m, desired, id->has_guess ? id->guess : NULL, solved,
@@ -92,40 +138,31 @@ static int compute_outputs(Block *block) {
         return block_model_error(block, error);
     InverseDynamicsResult r;
     const double *const given[4] = {motion[0], motion[1], motion[2], motion[3]};
-    inverse_dynamics(m, given, block_value(block, "eps"),
-                     strcmp(block_text(block, "mode"), "robust") == 0, &r);
-    double limit = block_value(block, "force_limit");
+    inverse_dynamics(m, given, id->eps, id->robust, &r);
+    double limit = id->force_limit;
     int bounded = 1;
     for (int i = 0; i < kind->joints; i++) bounded = bounded && isfinite(r.tau[i]);
     for (int k = 0; k < kind->actuators; k++) bounded = bounded && !(fabs(r.tau[k]) > limit);
     if (!bounded) return force_error(block, kind, &r, limit);
     memcpy(id->solution, motion[0], sizeof id->solution);  /* pending: a get changes no state */
     id->has_solution = 1;
-    for (int k = 0; k < 4; k++) {
-        ports_rate_name(PORT_ACTUATORS[k], name);
-        block_set(block, PORT_ACTUATORS[k], 0.0);
-        block_set(block, name, 0.0);
-    }
+    for (int k = 0; k < 4; k++) values[ports->actuators[k]] = values[ports->actuator_rates[k]] = 0.0;
     for (int k = 0; k < kind->actuators; k++) {
-        ports_rate_name(ports_actuator_names(kind)[k], name);
-        block_set(block, ports_actuator_names(kind)[k], r.tau[k]);
-        block_set(block, name, r.tau_dot[k]);
+        values[ports->forces[k]] = r.tau[k];
+        values[ports->rates[k]] = r.tau_dot[k];
     }
-    block_set(block, "lambda[1]", r.tau[kind->actuators]);
-    block_set(block, "lambda[2]", r.tau[kind->actuators + 1]);
-    block_set(block, "singularity_angle", r.singularity_angle);
-    block_set(block, "in_band", r.in_band ? 1.0 : 0.0);
-    block_set(block, "consistency_residual", r.consistency_residual);
-    block_set(block, "condition_number",  /* min(cond, 1e300): NaN stays */
-              r.condition_number > 1e300 ? 1e300 : r.condition_number);
-    double singular[SINGULARITY_COUNT], measures[SINGULARITY_COUNT];
+    values[ports->lambda[0]] = r.tau[kind->actuators];
+    values[ports->lambda[1]] = r.tau[kind->actuators + 1];
+    values[ports->singularity_angle] = r.singularity_angle;
+    values[ports->in_band] = r.in_band ? 1.0 : 0.0;
+    values[ports->consistency_residual] = r.consistency_residual;
+    values[ports->condition_number] =  /* min(cond, 1e300): NaN stays */
+        r.condition_number > 1e300 ? 1e300 : r.condition_number;
     for (int i = 0; i < SINGULARITY_COUNT; i++) {
         int measured = i < kind->singularity_count;
-        singular[i] = measured && r.singular[i] ? 1.0 : 0.0;
-        measures[i] = measured ? r.measures[i] : 0.0;
+        values[ports->singular[i]] = measured && r.singular[i] ? 1.0 : 0.0;
+        values[ports->measures[i]] = measured ? r.measures[i] : 0.0;
     }
-    block_set_vector(block, "singular", SINGULARITY_COUNT, singular);
-    block_set_vector(block, "singularity_measure", SINGULARITY_COUNT, measures);
     return 0;
 }
 
