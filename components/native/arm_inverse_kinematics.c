@@ -18,7 +18,7 @@ int arm_inverse_kinematics(const ArmModel *arm, const double x[3], double max_co
                            double q[3], Repr repr, char *error, size_t size) {
     const double px = x[0], py = x[1], pz = x[2];
     const double d1 = arm->p[0], a2 = arm->p[1], a3 = arm->p[2];
-    char point[160];  /* x in the messages, written only for one */
+    char point[160];  /* x as the messages show it, written for an error only */
     double rho = python_hypot(px, py);
     if (rho <= 1e-9 * (a2 + a3)) {
         checks_list(3, x, repr, point, sizeof point);

@@ -300,7 +300,7 @@ int mechanism_inverse_motion(const ClosedChainMechanism *m, const double *const 
     double r[MECHANISM_MAX_JOINTS], j[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS], worst;
     double *eta = motion[0];
     const double *x = task[0];
-    char pose[160];  /* the task pose of the messages, written only for one */
+    char pose[160];  /* the task pose as the messages show it, written for an error only */
     if (guess != NULL) {
         memcpy(eta, guess, (size_t)size_n * sizeof *eta);
     } else if ((m->kind == &TWO_RPR ? two_rpr_initial_guess(m, x, eta, repr, error, size)
