@@ -300,20 +300,20 @@ int mechanism_inverse_motion(const ClosedChainMechanism *m, const double *const 
     double r[MECHANISM_MAX_JOINTS], j[MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS], worst;
     double *eta = motion[0];
     const double *x = task[0];
-    char pose[160];
+    char pose[160];  /* the task pose as the messages show it, written for an error only */
     if (guess != NULL) {
         memcpy(eta, guess, (size_t)size_n * sizeof *eta);
     } else if ((m->kind == &TWO_RPR ? two_rpr_initial_guess(m, x, eta, repr, error, size)
                                     : five_bar_initial_guess(m, x, eta, repr, error, size)) != 0) {
         return -1;
     }
-    checks_list(n, x, repr, pose, sizeof pose);
     int finite = 1, iteration;
     for (iteration = 0; iteration < IK_ITERATIONS; iteration++) {
         worst = residual(m, eta, x, r);
         if (worst < IK_TOLERANCE) break;
         mechanism_jacobian(m, eta, j);
         if (dense_solve(size_n, j, r) != 0) {
+            checks_list(n, x, repr, pose, sizeof pose);
             snprintf(error, size, "WorkspaceError: task pose x = %s is at a singularity of the "
                      "kinematic Jacobian", pose);
             return -1;
@@ -326,6 +326,7 @@ int mechanism_inverse_motion(const ClosedChainMechanism *m, const double *const 
     }
     if (iteration == IK_ITERATIONS) worst = residual(m, eta, x, r);
     if (!finite || worst > 1e3 * IK_TOLERANCE + 1e-10) {
+        checks_list(n, x, repr, pose, sizeof pose);
         snprintf(error, size, "WorkspaceError: task pose x = %s is outside the workspace of the "
                  "%s (inverse kinematics did not converge)", pose, m->kind->name);
         return -1;
@@ -335,6 +336,12 @@ int mechanism_inverse_motion(const ClosedChainMechanism *m, const double *const 
      * LinAlgError for a singular J). */
     double rates[2][MECHANISM_MAX_JOINTS * MECHANISM_MAX_JOINTS];
     double product[MECHANISM_MAX_JOINTS], second[MECHANISM_MAX_JOINTS];
+    int pivots[MECHANISM_MAX_JOINTS];
+    mechanism_jacobian(m, eta, j);  /* J(eta), factored once for the three levels */
+    if (dense_factor(size_n, j, pivots) != 0) {
+        snprintf(error, size, "LinAlgError: Singular matrix");
+        return -1;
+    }
     for (int level = 1; level <= 3; level++) {
         double *out = motion[level];
         for (int i = 0; i < size_n; i++)
@@ -349,11 +356,7 @@ int mechanism_inverse_motion(const ClosedChainMechanism *m, const double *const 
             dense_multiply(size_n, size_n, rates[1], motion[1], second);
             for (int i = 0; i < size_n; i++) out[i] = out[i] - 2.0 * product[i] - second[i];
         }
-        mechanism_jacobian(m, eta, j);
-        if (dense_solve(size_n, j, out) != 0) {
-            snprintf(error, size, "LinAlgError: Singular matrix");
-            return -1;
-        }
+        dense_solve_factored(size_n, j, pivots, out);
     }
     return m->kind == &TWO_RPR ? two_rpr_check_stroke(m, eta, x, repr, error, size) : 0;
 }
