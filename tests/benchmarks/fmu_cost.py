@@ -1,18 +1,40 @@
-"""Cost per step of each of our FMUs through FMI, against the pythonfmu floor.
+"""Cost per step of each of our pythonfmu FMUs, against the pythonfmu floor plus its model's
+own numerics.
 
-Run with ``python tests/benchmarks/fmu_cost.py [--steps N]`` (not collected by pytest).
-For every FMU (FMI 2.0 build): one batched set of every real input (its start value,
-the first input varied a little each step, so that nothing is cached), a doStep at the
-FMU's sample time ``dT`` (else 1 ms) and one batched get of every real output, through
-our binding, as the master does it; the floor is the same on a do-nothing pythonfmu FMU
-(``noop_fmu.py``), measured in the same run. Printed per FMU: microseconds per step and
-the ratio to the floor (issue 17 asks each FMU's cost to be at most twice the floor plus
-its model's own numerics).
+Run with ``python tests/benchmarks/fmu_cost.py [--steps N] [--repeats R] [--fmi 2 3]
+[--json FILE]`` (not collected by pytest). Issue 17 asks of every Python FMU: cost <= 2 x
+floor + numerics, i.e. the ratio (cost - numerics) / floor at most 2. Per FMU and FMI
+version (2.0 built with pythonfmu, 3.0 with pythonfmu3):
+
+floor
+    the same loop as the cost (below) on a do-nothing FMU of the same library
+    (``noop_fmu.py``, one input and one output, as ``run.py`` measures the floor; for FMI
+    3.0 :data:`NOOP3`, its twin);
+cost
+    one batched set of every real input (its start value, or :data:`SCENARIO_INPUTS`; the
+    first input varied a little each step, so that nothing is cached), a doStep at the
+    FMU's sample time ``dT`` (else 1 ms) and one batched get of every real output, through
+    the same ctypes functions;
+numerics
+    what the FMU's step asks of its component (:data:`NUMERICS`: the calls its script's
+    ``compute_outputs`` and ``advance`` make, on the component its ``build_component``
+    made for the default parameters), called straight from Python with the same inputs,
+    already as the floats and arrays the component takes: no FMI, no ports.
+
+Each figure is the CPU time of this thread (``time.thread_time``: on a shared machine the
+wall clock also counts the time other processes hold the cores), the best of ``R``
+repetitions of ``N`` steps, the repetitions of an FMU's figures interleaved; all
+measured in this one run.
 """
 from __future__ import annotations
 
 import argparse
+import importlib
+import json
 import math
+import os
+import platform
+import subprocess
 import sys
 import tempfile
 import time
@@ -24,51 +46,337 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parents[1]))
 
-from run import build_noop, fmi_floor_us  # noqa: E402
+from run import build_noop  # noqa: E402
 
+import fmus  # noqa: E402
 from orchestrator.build.fmu_build import ensure_fmus  # noqa: E402
 from orchestrator.core.binding import open_instance  # noqa: E402
 from orchestrator.core.fmu_interface import FmuInterface  # noqa: E402
 
+#: The criterion of issue 17: (cost - numerics) / floor at most this.
+LIMIT = 2.0
 
-def step_cost_us(path: Path, steps: int) -> float:
-    """Microseconds of one set + doStep + get of every real input and output."""
-    interface = FmuInterface.read(path)
-    ports = interface.ports.values()
-    inputs = [p.name for p in ports if p.causality == "input" and p.type == "Real"]
-    outputs = [p.name for p in ports if p.causality == "output" and p.type == "Real"]
-    sample = next((float(p.start) for p in ports if p.name == "dT"), 1e-3)
-    instance = open_instance("measured", interface)
-    try:
+#: The FMI 3.0 twin of ``noop_fmu.py`` (pythonfmu3; FMI 3.0 requires the independent
+#: variable ``time``).
+NOOP3 = '''from pythonfmu3 import Fmi3Causality, Fmi3Slave, Fmi3Variability, Float64
+
+
+class Noop(Fmi3Slave):
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.time = 0.0
+        self.u = 0.0
+        self.y = 0.0
+        self.register_variable(Float64("time", causality=Fmi3Causality.independent,
+                                       variability=Fmi3Variability.continuous))
+        self.register_variable(Float64("u", causality=Fmi3Causality.input))
+        self.register_variable(Float64("y", causality=Fmi3Causality.output))
+
+    def do_step(self, current_time, step_size):
+        self.y = self.u
+        return True
+'''
+
+#: Inputs of a scenario-like step where the start values would take a trivial branch:
+#: the surface penetrated by 1 mm (surface-probe's contact).
+SCENARIO_INPUTS = {"CompliantSurface": {"x[1]": 1.001}}
+
+
+def build_noop3(folder: Path) -> Path:
+    script = folder / "noop3_fmu.py"
+    script.write_text(NOOP3)
+    subprocess.run([sys.executable, "-m", "pythonfmu3", "build", "-f", str(script), "-d",
+                    str(folder), "--no-external-tool"], check=True, capture_output=True)
+    return folder / "Noop.fmu"
+
+
+# ---------------------------------------------------------------------- cost through FMI
+class FmiSteps:
+    """Batches of set + doStep + get of every real input and output of one FMU instance
+    (see the module docstring), timed: ``run()`` is the microseconds per step of the next
+    ``steps`` steps; :meth:`close` checks that no call failed and frees the instance."""
+
+    def __init__(self, path: Path, name: str, steps: int):
+        interface = FmuInterface.read(path)
+        ports = interface.ports.values()
+        inputs = [p.name for p in ports if p.causality == "input" and p.type == "Real"]
+        outputs = [p.name for p in ports if p.causality == "output" and p.type == "Real"]
+        self.name, self.steps, self.k = name, steps, 0
+        self.sample = next((float(p.start) for p in ports if p.name == "dT"), 1e-3)
+        self.instance = instance = open_instance("measured", interface)
         instance.instantiate(0.0, None)
         instance.enter_initialization_mode()
         instance.exit_initialization_mode()
-        u, y = instance.transfer(inputs), instance.transfer(outputs)
-        starts = np.array([float(interface.ports[n].start) for n in inputs])
-        start = time.perf_counter()
-        for k in range(steps):
-            if inputs:
+        self.u, self.y = instance.transfer(inputs), instance.transfer(outputs)
+        given = SCENARIO_INPUTS.get(name, {})
+        self.starts = np.array([given.get(n, float(interface.ports[n].start or 0.0))
+                                for n in inputs])
+
+    def run(self) -> float:
+        instance, u, y, starts, h = self.instance, self.u, self.y, self.starts, self.sample
+        set_real, do_step, get_real = instance._set_real, instance._do_step, instance._get_real
+        component, tail, first = instance._component, instance._step_tail, self.k
+        start = time.thread_time()
+        for k in range(first, first + self.steps):
+            if starts.size:
                 u.values[:] = starts
                 u.values[0] = starts[0] + 1e-6 * math.sin(k)
-            instance.set_reals(u)
-            instance.do_step(k * sample, sample)
-            instance.get_reals(y)
-        return (time.perf_counter() - start) / steps * 1e6
+            set_real(*u.arguments)
+            do_step(component, k * h, h, 1, *tail)
+            get_real(*y.arguments)
+        elapsed = time.thread_time() - start
+        self.k = first + self.steps
+        return elapsed / self.steps * 1e6
+
+    def close(self) -> None:
+        try:
+            self.instance.do_step(self.k * self.sample, self.sample)  # raises if it failed
+            if self.instance.errors_logged:
+                raise RuntimeError(f"{self.name} logged {self.instance.errors_logged} error(s)")
+        finally:
+            self.instance.close()
+
+
+# ---------------------------------------------------------------------- numerics alone
+def _surface(block, u, h):
+    model, x, v = block.model, u["x"], u["v"]
+    return lambda t: model.contact(x, v)
+
+
+def _line(block, u, h):
+    trajectory, meter, f_fb = block.trajectory, block.meter, u["f_fb"]
+
+    def step(t):
+        x_d, v_d, a_d, j_d = trajectory.along(trajectory.profile.evaluate(t))
+        meter.power(f_fb, v_d)
+        meter.advance(f_fb, trajectory.position(t), trajectory.position(t + h))
+    return step
+
+
+def _closed_chain_plant(block, u, h):
+    mech, dynamics = block.mechanism, block.dynamics
+    force = np.array([u[n] for n in mech.actuator_names])
+    rate = np.array([u[f"{n}_dot"] for n in mech.actuator_names])
+    state = [block.eta, block.eta_d]
+    substeps = block.v["substeps"]
+
+    def step(t):
+        eta, eta_d = dynamics.step(state[0], state[1], t, h, force, rate, substeps=substeps)
+        mech.stroke_violations(eta)
+        state[:] = eta, eta_d
+        mech.task(eta), mech.gamma_p(eta) @ eta_d, mech.closure(eta), mech.det_a(eta)
+        mech.singularity_angle(eta), mech.stroke_violations(eta)
+    return step
+
+
+def _inverse_dynamics(block, u, h):
+    from components.closed_chain.inverse_dynamics import inverse_dynamics
+    mech, v = block.mechanism, block.v
+    task = [np.append(u[n], v["phi"] if n == "x_d" else 0.0)
+            if len(mech.task_names) == 3 else u[n] for n in ("x_d", "v_d", "a_d", "j_d")]
+    guess = [None]
+
+    def step(t):
+        motion = mech.inverse_kinematics(*task, guess=guess[0])
+        inverse_dynamics(mech, *motion, eps=v["eps"], mode=v["mode"])
+        guess[0] = motion[0]
+    return step
+
+
+def _flexible_link(block, u, h):
+    link, tau, state = block.link, u["tau"], [block.state]
+
+    def step(t):
+        state[0] = link.step(state[0], tau, h)
+        link.tip_position(state[0]), link.outputs(state[0]), link.energy(state[0])
+    return step
+
+
+def _tip_pd(block, u, h):
+    torque, (x_d, v_d, y, v_e) = block.controller.torque, (u[n] for n in ("x_d", "v_d", "y", "v_e"))
+    return lambda t: torque(x_d, v_d, y, v_e)
+
+
+def _hub_pd(block, u, h):
+    controller = block.controller
+    x_d, v_d, theta, theta_dot = (u[n] for n in ("x_d", "v_d", "theta", "theta_dot"))
+
+    def step(t):
+        controller.torque(x_d, v_d, theta, theta_dot), controller.hub_error(x_d, theta)
+    return step
+
+
+def _two_port(block, u, h):
+    inputs, state = [u[n] for n in ("v_left", "v_right", "f_left_in", "f_right_in")], [block.before]
+
+    def step(t):
+        after = state[0].copy()
+        after.step(*inputs)  # the sample at t, from the inputs set
+        state[0] = after  # committed
+        state[0].copy().step(*inputs)  # the outputs at t + h, inputs held
+    return step
+
+
+def _sine(block, u, h):
+    model, f_fb = block.model, u["f_fb"]
+
+    def step(t):
+        model.evaluate(t), model.virtual_power(f_fb, t), model.advance(f_fb, t, h)
+    return step
+
+
+def _arm(block, u, h):
+    arm, tau, f_ext, substeps = block.arm, u["tau"], u["f_ext"], block.v["substeps"]
+    state = [block.q, block.q_dot]
+
+    def step(t):
+        q, q_dot = state[:] = arm.step(state[0], state[1], tau, f_ext, h, substeps)
+        arm.forward_kinematics(q), arm.end_effector_velocity(q, q_dot), arm.condition_number(q)
+    return step
+
+
+def _force_controller(block, u, h):
+    controller, limit = block.controller, block.v["max_condition_number"]
+    values = [u[n] for n in ("q", "q_dot", "f", "x_d", "v_d", "a_d")]
+
+    def step(t):
+        controller.arm.inverse_kinematics(values[3], max_condition=limit)
+        output, pending = controller.evaluate(*values, fd=u["f_d"])  # the sample at t
+        controller.commit(pending)
+        controller.arm.inverse_kinematics(values[3], max_condition=limit)
+        controller.evaluate(*values, fd=u["f_d"])  # the outputs at t + h, inputs held
+    return step
+
+
+#: For each FMU, ``make(block, inputs, h)``: the function of ``t`` that makes its
+#: script's component calls of one step (``compute_outputs`` and ``advance``) for the
+#: inputs ``inputs`` (name: float, or array for a vector input ``x[1..n]``). A block that
+#: commits a sample (the two-port, the force controller) evaluates twice a step in this
+#: order, as FMI requires: the sample at ``t`` from the inputs just set (which the step
+#: commits) and the outputs at ``t + h`` with those inputs held (which the get reads).
+NUMERICS = {"CompliantSurface": _surface, "LineTrajectory": _line,
+            "ClosedChainPlant": _closed_chain_plant, "SingularityRobustID": _inverse_dynamics,
+            "FlexibleLinkPlant": _flexible_link, "TipPDController": _tip_pd,
+            "HubPDController": _hub_pd, "PassivityTwoPort": _two_port, "SineTrajectory": _sine,
+            "AnthropomorphicArm": _arm, "PassivityForceController": _force_controller}
+
+
+def source_block(name: str):
+    """An instance of the FMU's class from the source tree, with its component built for
+    the default parameters (in initialisation, as an FMI host would leave it)."""
+    script = fmus.FMU_SCRIPTS[name][:-len(".py")]
+    block = getattr(importlib.import_module(f"fmus.{script}"), name)(instance_name="numerics")
+    block.setup_experiment(0.0)
+    block.enter_initialization_mode()
+    block.exit_initialization_mode()
+    if block.failure is not None:
+        raise RuntimeError(block.failure)
+    return block
+
+
+class NumericsSteps:
+    """Batches of the component calls of one step of ``name`` (see :data:`NUMERICS`),
+    timed like :class:`FmiSteps`."""
+
+    def __init__(self, name: str, steps: int):
+        block = source_block(name)
+        given = SCENARIO_INPUTS.get(name, {})
+        inputs = {}
+        for n in block._inputs:
+            vector, _, _ = n.partition("[")
+            value = given.get(n, block.v[n])
+            if vector != n:
+                inputs.setdefault(vector, []).append(value)
+            else:
+                inputs[n] = value
+        inputs = {n: np.array(v) if isinstance(v, list) else v for n, v in inputs.items()}
+        self.h = block.v.get("dT", 1e-3)
+        self.step = NUMERICS[name](block, inputs, self.h)
+        self.steps, self.k = steps, 0
+
+    def run(self) -> float:
+        step, h, first = self.step, self.h, self.k
+        start = time.thread_time()
+        for k in range(first, first + self.steps):
+            step(k * h)
+        elapsed = time.thread_time() - start
+        self.k = first + self.steps
+        return elapsed / self.steps * 1e6
+
+
+# ---------------------------------------------------------------------- report
+def measure(fmi_versions, steps: int, repeats: int, names=None) -> dict:
+    """Every figure of the report: per FMI version the floor, per FMU its numerics and its
+    cost in each version, the repetitions of each FMU's figures interleaved (so that a
+    change of the machine's load shifts them alike)."""
+    with tempfile.TemporaryDirectory() as folder:
+        noop = {2: build_noop, 3: build_noop3}
+        floors = {}
+        for version in fmi_versions:
+            (Path(folder) / f"fmi{version}").mkdir()
+            floors[version] = best_of([FmiSteps(noop[version](Path(folder) / f"fmi{version}"),
+                                                "Noop", 10 * steps)], repeats)[0]
+    load = os.getloadavg()
+    rows = []
+    names = list(fmus.FMU_SCRIPTS) if names is None else names
+    paths = {version: ensure_fmus(names, fmi_version=version) for version in fmi_versions}
+    for name in names:
+        numerics, *costs = best_of([NumericsSteps(name, steps)] + [
+            FmiSteps(paths[version][name], name, steps) for version in fmi_versions], repeats)
+        for version, cost in zip(fmi_versions, costs):
+            ratio = (cost - numerics) / floors[version]
+            rows.append({"fmu": name, "fmi": f"{version}.0", "floor_us": floors[version],
+                         "numerics_us": numerics, "cost_us": cost, "ratio": ratio,
+                         "pass": ratio <= LIMIT})
+    return {"machine": {"cpu": _cpu(), "cores": os.cpu_count(), "python": platform.python_version(),
+                        "load_before": load, "load_after": None},
+            "steps": steps, "repeats": repeats, "limit": LIMIT, "rows": rows}
+
+
+def best_of(runners, repeats: int) -> list:
+    """The best (least) figure of each runner over ``repeats`` rounds, one run of every
+    runner a round; the FMI instances are closed (and checked) at the end."""
+    try:
+        figures = [[runner.run() for runner in runners] for _ in range(repeats)]
+        return [min(column) for column in zip(*figures)]
     finally:
-        instance.close()
+        for runner in runners:
+            if isinstance(runner, FmiSteps):
+                runner.close()
+
+
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--fmi", type=int, nargs="+", default=[2, 3], choices=(2, 3))
+    parser.add_argument("--fmu", nargs="+", choices=list(fmus.FMU_SCRIPTS),
+                        help="only these FMUs (default: all)")
+    parser.add_argument("--json", type=Path, help="also write the figures to this file")
     args = parser.parse_args(argv)
-    with tempfile.TemporaryDirectory() as folder:
-        floor = fmi_floor_us(build_noop(Path(folder)), 10 * args.steps)
-    print(f"pythonfmu floor (do-nothing FMU, set + doStep + get): {floor:.1f} us")
-    print(f"{'FMU':28s} {'us/step':>9s} {'/ floor':>8s}")
-    for name, path in ensure_fmus().items():
-        cost = step_cost_us(path, args.steps)
-        print(f"{name:28s} {cost:9.1f} {cost / floor:8.1f}")
+    report = measure(args.fmi, args.steps, args.repeats, args.fmu)
+    report["machine"]["load_after"] = os.getloadavg()
+    machine = report["machine"]
+    print(f"{machine['cpu']}, {machine['cores']} cores, Python {machine['python']}; load "
+          f"{machine['load_before'][0]:.2f} before, {machine['load_after'][0]:.2f} after; best "
+          f"of {args.repeats} x {args.steps} steps")
+    print(f"{'FMU':26s} {'FMI':>4s} {'floor':>7s} {'numerics':>9s} {'cost':>8s} "
+          f"{'(cost-num)/floor':>16s}  <= {LIMIT:g}")
+    for row in report["rows"]:
+        print(f"{row['fmu']:26s} {row['fmi']:>4s} {row['floor_us']:7.1f} {row['numerics_us']:9.1f} "
+              f"{row['cost_us']:8.1f} {row['ratio']:16.2f}  {'pass' if row['pass'] else 'FAIL'}")
+    if args.json:
+        args.json.write_text(json.dumps(report, indent=1))
     return 0
 
 
