@@ -139,28 +139,27 @@ class FmiSteps:
 
 # ---------------------------------------------------------------------- numerics alone
 def _surface(block, u, h):
-    model, x, v = block.model, u["x"], u["v"]
-    return lambda t: model.contact(x, v)
+    model = block.model
+    return lambda t: model.contact(u["x"], u["v"])
 
 
 def _line(block, u, h):
-    trajectory, meter, f_fb = block.trajectory, block.meter, u["f_fb"]
+    trajectory, meter = block.trajectory, block.meter
 
     def step(t):
         x_d, v_d, a_d, j_d = trajectory.along(trajectory.profile.evaluate(t))
-        meter.power(f_fb, v_d)
-        meter.advance(f_fb, trajectory.position(t), trajectory.position(t + h))
+        meter.power(u["f_fb"], v_d)
+        meter.advance(u["f_fb"], trajectory.position(t), trajectory.position(t + h))
     return step
 
 
 def _closed_chain_plant(block, u, h):
-    mech, dynamics = block.mechanism, block.dynamics
-    force = np.array([u[n] for n in mech.actuator_names])
-    rate = np.array([u[f"{n}_dot"] for n in mech.actuator_names])
+    mech, dynamics, substeps = block.mechanism, block.dynamics, block.v["substeps"]
     state = [block.eta, block.eta_d]
-    substeps = block.v["substeps"]
 
     def step(t):
+        force = np.array([u[n] for n in mech.actuator_names])
+        rate = np.array([u[f"{n}_dot"] for n in mech.actuator_names])
         eta, eta_d = dynamics.step(state[0], state[1], t, h, force, rate, substeps=substeps)
         mech.stroke_violations(eta)
         state[:] = eta, eta_d
@@ -171,12 +170,12 @@ def _closed_chain_plant(block, u, h):
 
 def _inverse_dynamics(block, u, h):
     from components.closed_chain.inverse_dynamics import inverse_dynamics
-    mech, v = block.mechanism, block.v
-    task = [np.append(u[n], v["phi"] if n == "x_d" else 0.0)
-            if len(mech.task_names) == 3 else u[n] for n in ("x_d", "v_d", "a_d", "j_d")]
-    guess = [None]
+    mech, v, guess = block.mechanism, block.v, [None]
+    planar = len(mech.task_names) == 3
 
     def step(t):
+        task = [np.append(u[n], v["phi"] if n == "x_d" else 0.0) if planar else u[n]
+                for n in ("x_d", "v_d", "a_d", "j_d")]
         motion = mech.inverse_kinematics(*task, guess=guess[0])
         inverse_dynamics(mech, *motion, eps=v["eps"], mode=v["mode"])
         guess[0] = motion[0]
@@ -184,32 +183,33 @@ def _inverse_dynamics(block, u, h):
 
 
 def _flexible_link(block, u, h):
-    link, tau, state = block.link, u["tau"], [block.state]
+    link, state = block.link, [block.state]
 
     def step(t):
-        state[0] = link.step(state[0], tau, h)
+        state[0] = link.step(state[0], u["tau"], h)
         link.tip_position(state[0]), link.outputs(state[0]), link.energy(state[0])
     return step
 
 
 def _tip_pd(block, u, h):
-    torque, (x_d, v_d, y, v_e) = block.controller.torque, (u[n] for n in ("x_d", "v_d", "y", "v_e"))
-    return lambda t: torque(x_d, v_d, y, v_e)
+    torque = block.controller.torque
+    return lambda t: torque(u["x_d"], u["v_d"], u["y"], u["v_e"])
 
 
 def _hub_pd(block, u, h):
     controller = block.controller
-    x_d, v_d, theta, theta_dot = (u[n] for n in ("x_d", "v_d", "theta", "theta_dot"))
 
     def step(t):
-        controller.torque(x_d, v_d, theta, theta_dot), controller.hub_error(x_d, theta)
+        controller.torque(u["x_d"], u["v_d"], u["theta"], u["theta_dot"])
+        controller.hub_error(u["x_d"], u["theta"])
     return step
 
 
 def _two_port(block, u, h):
-    inputs, state = [u[n] for n in ("v_left", "v_right", "f_left_in", "f_right_in")], [block.before]
+    names, state = ("v_left", "v_right", "f_left_in", "f_right_in"), [block.before]
 
     def step(t):
+        inputs = [u[n] for n in names]
         after = state[0].copy()
         after.step(*inputs)  # the sample at t, from the inputs set
         state[0] = after  # committed
@@ -218,28 +218,28 @@ def _two_port(block, u, h):
 
 
 def _sine(block, u, h):
-    model, f_fb = block.model, u["f_fb"]
+    model = block.model
 
     def step(t):
-        model.evaluate(t), model.virtual_power(f_fb, t), model.advance(f_fb, t, h)
+        model.evaluate(t), model.virtual_power(u["f_fb"], t), model.advance(u["f_fb"], t, h)
     return step
 
 
 def _arm(block, u, h):
-    arm, tau, f_ext, substeps = block.arm, u["tau"], u["f_ext"], block.v["substeps"]
-    state = [block.q, block.q_dot]
+    arm, substeps, state = block.arm, block.v["substeps"], [block.q, block.q_dot]
 
     def step(t):
-        q, q_dot = state[:] = arm.step(state[0], state[1], tau, f_ext, h, substeps)
+        q, q_dot = state[:] = arm.step(state[0], state[1], u["tau"], u["f_ext"], h, substeps)
         arm.forward_kinematics(q), arm.end_effector_velocity(q, q_dot), arm.condition_number(q)
     return step
 
 
 def _force_controller(block, u, h):
     controller, limit = block.controller, block.v["max_condition_number"]
-    values = [u[n] for n in ("q", "q_dot", "f", "x_d", "v_d", "a_d")]
+    names = ("q", "q_dot", "f", "x_d", "v_d", "a_d")
 
     def step(t):
+        values = [u[n] for n in names]
         controller.arm.inverse_kinematics(values[3], max_condition=limit)
         output, pending = controller.evaluate(*values, fd=u["f_d"])  # the sample at t
         controller.commit(pending)
@@ -250,7 +250,8 @@ def _force_controller(block, u, h):
 
 #: For each FMU, ``make(block, inputs, h)``: the function of ``t`` that makes its
 #: script's component calls of one step (``compute_outputs`` and ``advance``) for the
-#: inputs ``inputs`` (name: float, or array for a vector input ``x[1..n]``). A block that
+#: inputs ``inputs`` (name: float, or array for a vector input ``x[1..n]``, read at each
+#: call: :class:`NumericsSteps` varies the first as :class:`FmiSteps` does). A block that
 #: commits a sample (the two-port, the force controller) evaluates twice a step in this
 #: order, as FMI requires: the sample at ``t`` from the inputs just set (which the step
 #: commits) and the outputs at ``t + h`` with those inputs held (which the get reads).
@@ -289,15 +290,22 @@ class NumericsSteps:
                 inputs.setdefault(vector, []).append(value)
             else:
                 inputs[n] = value
-        inputs = {n: np.array(v) if isinstance(v, list) else v for n, v in inputs.items()}
+        self.inputs = {n: np.array(v) if isinstance(v, list) else v for n, v in inputs.items()}
+        self.first = block._inputs[0].partition("[")[0]  # varied like FmiSteps' first input
+        self.start = given.get(block._inputs[0], block.v[block._inputs[0]])
         self.h = block.v.get("dT", 1e-3)
-        self.step = NUMERICS[name](block, inputs, self.h)
+        self.step = NUMERICS[name](block, self.inputs, self.h)
         self.steps, self.k = steps, 0
 
     def run(self) -> float:
-        step, h, first = self.step, self.h, self.k
+        step, h, first, inputs, start0 = self.step, self.h, self.k, self.inputs, self.start
+        vector = inputs[self.first] if isinstance(inputs[self.first], np.ndarray) else None
         start = time.thread_time()
         for k in range(first, first + self.steps):
+            if vector is not None:
+                vector[0] = start0 + 1e-6 * math.sin(k)
+            else:
+                inputs[self.first] = start0 + 1e-6 * math.sin(k)
             step(k * h)
         elapsed = time.thread_time() - start
         self.k = first + self.steps
