@@ -62,7 +62,7 @@ class AnthropomorphicArm(CosimSlave):
                                            self.finite_input("f_ext", 3), h, self.v["substeps"])
 
     def compute_outputs(self):
-        self.finite_input("tau", 3), self.finite_input("f_ext", 3)
+        self.finite_elements("tau", 3), self.finite_elements("f_ext", 3)
         self.set_vector("q", self.q)
         self.set_vector("q_dot", self.q_dot)
         self.set_vector("x", self.arm.forward_kinematics(self.q))

@@ -95,6 +95,7 @@ import json
 import math
 import pickle
 from functools import lru_cache
+from operator import itemgetter
 from typing import Callable, Dict, Iterable, List, Optional, Sequence
 
 import numpy as np
@@ -134,6 +135,7 @@ BOOKKEEPING = ("v", "time", "_time_known", "_mode", "failure", "_initialized",
 #: state does not hold.
 DECLARATIONS = ("_ranges", "_choices", "_units", "_inputs", "_outputs", "_dependencies",
                 "_starts", "_getters", "_setters", "_real_getters", "_real_setters",
+                "_real_names", "_input_names", "_readers", "_writers", "_output_values",
                 "_fixed_attributes", "_state_identity")
 
 
@@ -158,6 +160,51 @@ DEFAULT = {"real": 0.0, "integer": 0, "boolean": False, "string": "", "int64": 0
 def vector_names(name: str, size: int) -> tuple:
     """FMI structured names of a vector: ``x[1] .. x[size]``."""
     return tuple(f"{name}[{i}]" for i in range(1, size + 1))
+
+
+def reader(names: Sequence[str]) -> Callable[[dict], tuple]:
+    """The function that returns the values of ``names`` in a dict, as a tuple (in one C
+    call, :func:`operator.itemgetter`, for two names or more)."""
+    if len(names) == 0:
+        return lambda values: ()
+    if len(names) == 1:
+        name = names[0]
+        return lambda values: (values[name],)
+    return itemgetter(*names)
+
+
+@lru_cache(maxsize=None)
+def vector_reader(name: str, size: int) -> Callable[[dict], tuple]:
+    """:func:`reader` of the elements ``name[1..size]``."""
+    return reader(vector_names(name, size))
+
+
+@lru_cache(maxsize=None)
+def names_reader(names: tuple) -> Callable[[dict], tuple]:
+    """:func:`reader` of ``names``, kept."""
+    return reader(names)
+
+
+def all_finite(values: np.ndarray) -> bool:
+    """True if every element of the array ``values`` is finite (their sum is, unless one
+    is not or the sum overflows: only then is each looked at)."""
+    return math.isfinite(sum(values.ravel().tolist())) or bool(np.isfinite(values).all())
+
+
+def max_abs(values: np.ndarray) -> float:
+    """``float(np.max(np.abs(values)))`` of a non-empty array (NaN if an element is), with
+    less work for a small one."""
+    elements = values.ravel().tolist()
+    if math.isfinite(sum(elements)):
+        return max(map(abs, elements))
+    return float(np.max(np.abs(values)))
+
+
+#: The most value-reference lists whose names a block keeps for the batched get and set
+#: (a host uses a few; one that never repeats a list takes the general path).
+BATCHES_KEPT = 64
+#: A value-reference list that is not of one kind of variable (kept as such).
+MIXED = object()
 
 
 class CosimBlock:
@@ -194,6 +241,12 @@ class CosimBlock:
         self._setters: Dict[str, Dict[int, Callable]] = {kind: {} for kind in CONVERT}
         self._real_getters = self._getters["real"]
         self._real_setters = self._setters["real"]
+        # The batched get and set of reals: the name in ``v`` of each real variable's (and
+        # input's) value reference, and the readers and names of the lists seen so far.
+        self._real_names: Dict[int, str] = {}
+        self._input_names: Dict[int, str] = {}
+        self._readers: Dict[tuple, object] = {}
+        self._writers: Dict[tuple, object] = {}
         self._mode = INSTANTIATED
         self._time_known = False  # the time of the next step's start is self.time
         self._parameters_changed = True
@@ -204,6 +257,7 @@ class CosimBlock:
         self._fixed_attributes = frozenset((library | set(DECLARATIONS)) - set(BOOKKEEPING))
         self.declare_fmi_variables()
         self.declare_ports()
+        self._output_values = reader(self._outputs)
 
     # ------------------------------------------------------------------ declaration
     def declare_fmi_variables(self) -> None:
@@ -254,6 +308,10 @@ class CosimBlock:
         self._getters[kind][reference] = getter
         if setter is not None:
             self._setters[kind][reference] = setter
+        if kind == "real":
+            self._real_names[reference] = name
+            if causality == "input":
+                self._input_names[reference] = name
         self._ranges[name] = (minimum, maximum)
 
     def parameter(self, name: str, start: float, unit: str, description: str,
@@ -326,12 +384,15 @@ class CosimBlock:
     # ------------------------------------------------------------------ value access
     def vector(self, name: str, size: int) -> np.ndarray:
         """The current values of ``name[1..size]`` as an array."""
-        values = self.v
-        return np.array([values[element] for element in vector_names(name, size)])
+        return np.array(vector_reader(name, size)(self.v))
 
     def set_vector(self, name: str, values) -> None:
-        for element, value in zip(vector_names(name, len(values)), values):
-            self.v[element] = float(value)
+        """Write ``values`` (floats, or an array) to ``name[1..len(values)]`` as floats."""
+        if type(values) is np.ndarray and values.dtype.char == "d":
+            values = values.tolist()  # the same floats, in one call
+        else:
+            values = list(map(float, values))
+        self.v.update(zip(vector_names(name, len(values)), values))
 
     def check_sample_time(self, h: float, name: str = "dT", what: str = "sample time"):
         """Refuse a communication step ``h`` that differs from the parameter ``name``."""
@@ -347,10 +408,28 @@ class CosimBlock:
             if math.isfinite(value):
                 return value
             raise InvalidValue(f"input {name} = {value} is not finite")
-        value = self.vector(name, size)
-        if not np.isfinite(value).all():
-            raise InvalidValue(f"input {name} = {value} is not finite")
-        return value
+        return np.array(self.finite_elements(name, size))
+
+    def finite_elements(self, name: str, size: int) -> tuple:
+        """The elements of the input vector ``name[1..size]`` as floats, refusing NaN and
+        Inf as :meth:`finite_input` does."""
+        elements = vector_reader(name, size)(self.v)
+        # A sum of finite values is finite unless it overflows: then each is looked at.
+        if not math.isfinite(sum(elements)):
+            value = np.array(elements)
+            if not np.isfinite(value).all():
+                raise InvalidValue(f"input {name} = {value} is not finite")
+        return elements
+
+    def finite_inputs(self, names: tuple) -> tuple:
+        """The values of the scalar inputs ``names``, refusing NaN and Inf as
+        :meth:`finite_input` does (the first in ``names`` that is not finite)."""
+        values = names_reader(names)(self.v)
+        if not math.isfinite(sum(values)):
+            for name, value in zip(names, values):
+                if not math.isfinite(value):
+                    raise InvalidValue(f"input {name} = {value} is not finite")
+        return values
 
     # ------------------------------------------------------------------ hooks
     def build_component(self) -> None:
@@ -423,11 +502,11 @@ class CosimBlock:
         """:meth:`compute_outputs`, all or nothing: if it raises, or an output comes out
         NaN or infinite (finite but huge inputs or parameters overflow), the outputs keep
         their last values and the error names the outputs and their causes."""
-        values, outputs = self.v, self._outputs
-        saved = [values[n] for n in outputs]
+        values, outputs, output_values = self.v, self._outputs, self._output_values
+        saved = output_values(values)
         try:
             self.compute_outputs()
-            if not math.isfinite(sum(values[n] for n in outputs)):
+            if not math.isfinite(sum(output_values(values))):
                 bad = [n for n in outputs if not math.isfinite(values[n])]
                 if bad:
                     raise InvalidValue(
@@ -441,8 +520,7 @@ class CosimBlock:
 
     def _guarded(self, call: str, action: Callable[[], None]) -> bool:
         if self.failure is not None:
-            self.log_error(f"{self.instance_name}: refused {call} after an earlier error "
-                           f"({self.failure})")
+            self._refused_after_failure(call)
             return False
         try:
             action()
@@ -450,6 +528,10 @@ class CosimBlock:
             self._fail(call, error)
             return False
         return True
+
+    def _refused_after_failure(self, call: str) -> None:
+        self.log_error(f"{self.instance_name}: refused {call} after an earlier error "
+                       f"({self.failure})")
 
     def _refresh(self) -> None:
         if self._parameters_changed:
@@ -580,12 +662,46 @@ class CosimBlock:
                 return
 
     def _get_reals(self, references) -> List[float]:
-        """The values of the real variables ``references`` (see :meth:`_get_values`)."""
-        return self._get_values("real", self.GET_REAL, references, "real")
+        """The values of the real variables ``references`` (see :meth:`_get_values`).
+
+        The batched path of the host's every-step get: the names of a list of value
+        references are looked up once, and its values read in one call; a list with a
+        reference of no real variable in :attr:`v` (FMI 3.0's ``time``, a wrong
+        reference) takes the general path.
+        """
+        if self._outputs_stale and self.failure is None:
+            self._guarded(f"{self.FMI}{self.GET_REAL}", self._refresh)
+        key = tuple(references)
+        read = self._readers.get(key)
+        if read is None:
+            names = [self._real_names.get(reference) for reference in key]
+            read = MIXED if None in names else reader(names)
+            if len(self._readers) < BATCHES_KEPT:
+                self._readers[key] = read
+        if read is MIXED:
+            return self._get_values("real", self.GET_REAL, references, "real")
+        return list(map(float, read(self.v)))
 
     def _set_reals(self, references, values) -> None:
-        """Set the real parameters or inputs ``references`` (see :meth:`_set_values`)."""
-        self._set_values("real", self.SET_REAL, references, values, "real")
+        """Set the real parameters or inputs ``references`` (see :meth:`_set_values`).
+
+        The batched path of the host's every-step set: a list of value references of
+        inputs only (the names looked up once) is written in one call, as its setters
+        would; anything else (a parameter, a wrong reference, a set after terminate)
+        takes the general path with its checks.
+        """
+        key = tuple(references)
+        names = self._writers.get(key)
+        if names is None:
+            names = [self._input_names.get(reference) for reference in key]
+            names = MIXED if None in names or not names else tuple(names)
+            if len(self._writers) < BATCHES_KEPT:
+                self._writers[key] = names
+        if names is MIXED or self._mode == TERMINATED:
+            self._set_values("real", self.SET_REAL, references, values, "real")
+            return
+        self.v.update(zip(names, values))
+        self._outputs_stale = True
 
     # ------------------------------------------------------------------ step
     def _step_refusal(self, current_time: float, step_size: float) -> Optional[str]:
@@ -604,17 +720,25 @@ class CosimBlock:
                     f"point plus the step size, and this FMU cannot go back or skip ahead")
         return None
 
+    def _step_call(self, current_time: float) -> str:
+        return f"{self.FMI}DoStep at t = {current_time:.9g} s"
+
     def _step(self, current_time: float, step_size: float) -> bool:
         """Advance one communication step; False (error logged) if it failed or was
         refused (see :meth:`_step_refusal`)."""
-        call = f"{self.FMI}DoStep at t = {current_time:.9g} s"
         if self.failure is None:
-            refusal = self._step_refusal(current_time, step_size)
-            if refusal is not None:
-                self._refuse(call, refusal)
-                return False
-
-        def step():
+            # The usual step (in step mode, a finite step size > 0, from where the last
+            # one ended) passes :meth:`_step_refusal`; only another one is looked at.
+            if not (self._mode == STEPPING and 0.0 < step_size < math.inf
+                    and abs(current_time - self.time) <= 1e-9 * step_size):
+                refusal = self._step_refusal(current_time, step_size)
+                if refusal is not None:
+                    self._refuse(self._step_call(current_time), refusal)
+                    return False
+        else:
+            self._refused_after_failure(self._step_call(current_time))
+            return False
+        try:  # as _guarded does
             if self._parameters_changed or (self.commits_sample and self._outputs_stale):
                 self._refresh()  # the sample advance commits, from the inputs set last
             self.advance(current_time, step_size)
@@ -624,7 +748,10 @@ class CosimBlock:
                 self._evaluate_outputs()  # else still those of the inputs set last
                 self._outputs_stale = False
             self.stepped()
-        return self._guarded(call, step)
+        except Exception as error:  # any failure must stay inside the FMU (see module doc)
+            self._fail(self._step_call(current_time), error)
+            return False
+        return True
 
     # ------------------------------------------------------------------ FMU state
     # The FMI library's C code calls these (pythonfmu 0.7.0 and pythonfmu3 0.3.4 alike):

@@ -18,9 +18,16 @@ import numpy as np
 
 from components.closed_chain.forward_dynamics import ConstrainedDynamics
 from fmus.closed_chain_ports import (ACTUATOR_UNITS, JOINT_UNITS, RATE_UNITS, build_mechanism,
-                                     declare_actuator_ports, declare_mechanism_parameters)
-from fmus.block import InvalidValue
+                                     declare_actuator_ports, declare_mechanism_parameters,
+                                     rate_names)
+from fmus.block import InvalidValue, all_finite, max_abs
 from fmus.slave import CosimSlave
+
+
+ACTUATORS = tuple(ACTUATOR_UNITS)
+#: Every joint output and its rate at zero (a mechanism sets the ones it has).
+JOINTS_AT_ZERO = dict.fromkeys(tuple(JOINT_UNITS) + rate_names(tuple(JOINT_UNITS)), 0.0)
+TASK, TASK_RATES = ("x_P", "y_P", "phi_P"), ("v_xP", "v_yP", "omega_P")
 
 
 class ClosedChainPlant(CosimSlave):
@@ -72,16 +79,14 @@ class ClosedChainPlant(CosimSlave):
 
     def _actuator_inputs(self):
         names = self.mechanism.actuator_names
-        force = np.array([self.finite_input(n) for n in names])
-        rate = np.array([self.finite_input(f"{n}_dot") for n in names])
-        return force, rate
+        return np.array(self.finite_inputs(names)), np.array(self.finite_inputs(rate_names(names)))
 
     def advance(self, t, h):
         force, rate = self._actuator_inputs()
         eta, eta_d = self.dynamics.step(self.eta, self.eta_d, t, h, force, rate,
                                         substeps=self.v["substeps"])
-        if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(eta_d))) or \
-                np.max(np.abs(eta_d)) > self.v["max_speed"]:
+        if not (all_finite(eta) and all_finite(eta_d)) or \
+                max_abs(eta_d) > self.v["max_speed"]:
             raise InvalidValue(
                 f"the motion diverged in the step from t = {t:.6g} s (joint rates "
                 f"{np.round(eta_d, 3).tolist()} exceed max_speed = {self.v['max_speed']:g}); "
@@ -96,19 +101,15 @@ class ClosedChainPlant(CosimSlave):
         self.eta, self.eta_d = eta, eta_d
 
     def compute_outputs(self):
-        mech, eta, eta_d = self.mechanism, self.eta, self.eta_d
-        for name in ACTUATOR_UNITS:
-            self.finite_input(name)
-        for name in JOINT_UNITS:
-            self.v[name] = self.v[f"{name}_dot"] = 0.0
-        for i, name in enumerate(mech.joint_names):
-            self.v[name], self.v[f"{name}_dot"] = float(eta[i]), float(eta_d[i])
-        x, v = mech.task(eta), mech.gamma_p(eta) @ eta_d
-        x, v = np.append(x, [0.0] * (3 - len(x))), np.append(v, [0.0] * (3 - len(v)))
-        for i, (name, rate) in enumerate((("x_P", "v_xP"), ("y_P", "v_yP"),
-                                           ("phi_P", "omega_P"))):
-            self.v[name], self.v[rate] = float(x[i]), float(v[i])
-        self.v["closure_residual"] = float(np.max(np.abs(mech.closure(eta))))
+        mech, eta, eta_d, values = self.mechanism, self.eta, self.eta_d, self.v
+        self.finite_inputs(ACTUATORS)
+        values.update(JOINTS_AT_ZERO)
+        values.update(zip(mech.joint_names, eta.tolist()))
+        values.update(zip(rate_names(mech.joint_names), eta_d.tolist()))
+        x, v = mech.task(eta).tolist(), (mech.gamma_p(eta) @ eta_d).tolist()
+        values.update(zip(TASK, x + [0.0] * (3 - len(x))))
+        values.update(zip(TASK_RATES, v + [0.0] * (3 - len(v))))
+        self.v["closure_residual"] = max_abs(mech.closure(eta))
         self.v["det_A"] = mech.det_a(eta)
         self.v["singularity_angle"] = float(mech.singularity_angle(eta))
         self.v["out_of_stroke"] = 1.0 if mech.stroke_violations(eta) else 0.0

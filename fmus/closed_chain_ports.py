@@ -9,6 +9,7 @@ mechanism are parameters named ``<prefix>.<name>`` (``twoRPR.m1``, ``fiveBar.r1`
 names cannot start with a digit).
 """
 import math
+from functools import lru_cache
 
 from components.closed_chain.mechanisms import MECHANISMS, make_mechanism, parameter_defaults
 
@@ -24,6 +25,12 @@ PREFIX = {"2rpr": "twoRPR", "fivebar": "fiveBar"}
 #: Number of ``singular[i]`` / ``singularity_measure[i]`` ports: the most drive
 #: singularities (factors of ``det A``) of any mechanism.
 SINGULARITY_COUNT = max(len(model.drive_singularities) for model, _ in MECHANISMS.values())
+
+
+@lru_cache(maxsize=None)
+def rate_names(names: tuple) -> tuple:
+    """The rate ports ``<name>_dot`` of the coordinates or actuators ``names``."""
+    return tuple(f"{name}_dot" for name in names)
 
 
 def data_unit(name: str) -> str:

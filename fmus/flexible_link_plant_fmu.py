@@ -8,15 +8,15 @@ theta_dot``, in the units of the tip velocity), the tip position ``y = L theta +
 and velocity ``v_e``. A state that grows beyond ``max_tip`` (an unstable loop) stops the
 run with an error instead of overflowing.
 """
-import numpy as np
 
 from components.flexible_link import FlexibleLink, FlexibleLinkParameters
-from fmus.block import InvalidValue
+from fmus.block import InvalidValue, all_finite
 from fmus.slave import CosimSlave
 
 OUTPUTS = (("theta", "rad", "Hub angle"), ("theta_dot", "rad/s", "Hub angular velocity"),
            ("v_a", "m/s", "Hub arc velocity L theta_dot"),
            ("y", "m", "Tip position L theta + w(L)"), ("v_e", "m/s", "Tip velocity"))
+OUTPUT_NAMES = tuple(name for name, _, _ in OUTPUTS)
 
 
 class FlexibleLinkPlant(CosimSlave):
@@ -54,7 +54,7 @@ class FlexibleLinkPlant(CosimSlave):
     def advance(self, t, h):
         state = self.link.step(self.state, self.finite_input("tau"), h)
         tip = self.link.tip_position(state)
-        if not (np.all(np.isfinite(state)) and abs(tip) <= self.v["max_tip"]):
+        if not (all_finite(state) and abs(tip) <= self.v["max_tip"]):
             raise InvalidValue(f"the link state diverged in the step from t = {t:.6g} s: tip "
                                f"position {tip:.4g} m beyond max_tip = {self.v['max_tip']:g} m "
                                f"(an unstable loop)")
@@ -62,6 +62,5 @@ class FlexibleLinkPlant(CosimSlave):
 
     def compute_outputs(self):
         self.finite_input("tau")
-        for (name, _, _), value in zip(OUTPUTS, self.link.outputs(self.state)):
-            self.v[name] = float(value)
+        self.v.update(zip(OUTPUT_NAMES, self.link.outputs(self.state).tolist()))
         self.v["energy"] = self.link.energy(self.state)

@@ -36,6 +36,6 @@ class HubPDController(CosimSlave):
         self.controller = HubPD(self.v["Kp"], self.v["Kd"], self.v["L"])
 
     def compute_outputs(self):
-        x_d, v_d, theta, theta_dot = (self.finite_input(name) for name in INPUTS)
+        x_d, v_d, theta, theta_dot = self.finite_inputs(INPUTS)
         self.v["tau"] = self.controller.torque(x_d, v_d, theta, theta_dot)
         self.v["error"] = self.controller.hub_error(x_d, theta)

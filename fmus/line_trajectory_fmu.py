@@ -9,11 +9,13 @@ energy the source delivers.
 from components.line_trajectory import (CubicProfile, LineTrajectory as LineModel,
                                         PolynomialProfile, TrapezoidalProfile,
                                         VirtualEnergyMeter)
+from fmus.block import vector_names
 from fmus.slave import CosimSlave
 
 CUBIC, TRAPEZOIDAL, POLYNOMIAL = 1, 2, 3
 COEFFICIENT_UNITS = ["m", "m/s", "m/s2", "m/s3", "m/s4", "m/s5", "m/s6"]
 COORDINATES = 3
+MOTION = sum((vector_names(name, COORDINATES) for name in ("x_d", "v_d", "a_d", "j_d")), ())
 
 
 class LineTrajectory(CosimSlave):
@@ -73,8 +75,8 @@ class LineTrajectory(CosimSlave):
         if self.evaluated_at != self.time:
             path = self.trajectory.profile.evaluate(self.time)
             x_d, self.v_d, a_d, j_d = self.trajectory.along(path)
-            for name, value in (("x_d", x_d), ("v_d", self.v_d), ("a_d", a_d), ("j_d", j_d)):
-                self.set_vector(name, value)
+            self.v.update(zip(MOTION, [*x_d.tolist(), *self.v_d.tolist(), *a_d.tolist(),
+                                       *j_d.tolist()]))  # float arrays
             self.v["s"], self.v["s_dot"] = float(path[0]), float(path[1])
             self.evaluated_at = self.time
         self.v["virtual_power"] = self.meter.power(self.finite_input("f_fb", COORDINATES),

@@ -65,7 +65,7 @@ class PassivityTwoPort(CosimSlave):
     def compute_outputs(self):
         # The current sample from the state after the previous one (pure in that state).
         self.after = self.before.copy()
-        inputs = [self.finite_input(name) for name in INPUTS]
+        inputs = self.finite_inputs(INPUTS)
         result = self.after.step(*inputs)
         on = self.v["pc"] == "on"
         self.v["f_left"] = result.f_left if on else inputs[2]

@@ -27,11 +27,15 @@ import numpy as np
 from components.closed_chain.inverse_dynamics import inverse_dynamics
 from fmus.closed_chain_ports import (ACTUATOR_UNITS, SINGULARITY_COUNT, build_mechanism,
                                      declare_actuator_ports, declare_mechanism_parameters,
-                                     declare_singularity_ports)
-from fmus.block import InvalidValue
+                                     declare_singularity_ports, rate_names)
+from fmus.block import InvalidValue, all_finite, vector_names
 from fmus.slave import CosimSlave
 
 DESIRED = (("x_d", "m"), ("v_d", "m/s"), ("a_d", "m/s2"), ("j_d", "m/s3"))
+#: Every actuator output and its rate at zero (a mechanism sets the ones it has).
+ACTUATORS_AT_ZERO = dict.fromkeys(tuple(ACTUATOR_UNITS) + rate_names(tuple(ACTUATOR_UNITS)), 0.0)
+SINGULAR = vector_names("singular", SINGULARITY_COUNT)
+MEASURES = vector_names("singularity_measure", SINGULARITY_COUNT)
 
 
 class SingularityRobustID(CosimSlave):
@@ -76,19 +80,20 @@ class SingularityRobustID(CosimSlave):
         self.guess = self.solution = None
 
     def _task(self, name):
-        value = self.finite_input(name, 2)
+        value = self.finite_elements(name, 2)
         if len(self.mechanism.task_names) == 3:
-            return np.append(value, self.v["phi"] if name == "x_d" else 0.0)
-        return value
+            return np.array(value + (self.v["phi"] if name == "x_d" else 0.0,))
+        return np.array(value)
 
     def compute_outputs(self):
         mech = self.mechanism
         motion = mech.inverse_kinematics(*(self._task(n) for n, _ in DESIRED), guess=self.guess)
         result = inverse_dynamics(mech, *motion, eps=self.v["eps"], mode=self.v["mode"])
-        forces = dict(zip(mech.actuator_names, result.T))
         limit = self.v["force_limit"]
-        worst = max(forces, key=lambda n: abs(forces[n]))
-        if not np.all(np.isfinite(result.tau)) or abs(forces[worst]) > limit:
+        if not (all_finite(result.T) and all_finite(result.lambda_)) or \
+                max(map(abs, result.T.tolist())) > limit:
+            forces = dict(zip(mech.actuator_names, result.T))
+            worst = max(forces, key=lambda n: abs(forces[n]))
             detected = [s.condition for s, flag in zip(mech.drive_singularities, result.singular)
                         if flag]
             where = (f"at the drive singularity {' and '.join(detected)}"
@@ -101,21 +106,19 @@ class SingularityRobustID(CosimSlave):
                 f"{result.consistency_residual:.4g}): the trajectory violates the "
                 f"consistency condition {where}")
         self.solution = motion[0]  # pending: a get changes no state
-        for name in ACTUATOR_UNITS:
-            self.v[name] = self.v[f"{name}_dot"] = 0.0
-        for name, value, rate in zip(mech.actuator_names, result.T, result.T_dot):
-            self.v[name], self.v[f"{name}_dot"] = float(value), float(rate)
-        for i, value in enumerate(result.lambda_[:2]):
-            self.v[f"lambda[{i + 1}]"] = float(value)
-        self.v["singularity_angle"] = result.singularity_angle
-        self.v["in_band"] = 1.0 if result.in_band else 0.0
-        self.v["consistency_residual"] = result.consistency_residual
-        self.v["condition_number"] = min(result.condition_number, 1e300)
+        values = self.v
+        values.update(ACTUATORS_AT_ZERO)
+        values.update(zip(mech.actuator_names, result.T.tolist()))
+        values.update(zip(rate_names(mech.actuator_names), result.T_dot.tolist()))
+        values.update(zip(vector_names("lambda", 2), result.lambda_[:2].tolist()))
+        values["singularity_angle"] = result.singularity_angle
+        values["in_band"] = 1.0 if result.in_band else 0.0
+        values["consistency_residual"] = result.consistency_residual
+        values["condition_number"] = min(result.condition_number, 1e300)
         for i in range(SINGULARITY_COUNT):
             measured = i < len(result.singular)
-            self.v[f"singular[{i + 1}]"] = 1.0 if measured and result.singular[i] else 0.0
-            self.v[f"singularity_measure[{i + 1}]"] = (result.singularity_measures[i]
-                                                        if measured else 0.0)
+            values[SINGULAR[i]] = 1.0 if measured and result.singular[i] else 0.0
+            values[MEASURES[i]] = result.singularity_measures[i] if measured else 0.0
 
     def stepped(self):
         self.guess = self.solution  # follow the branch of the motion, not of start values

@@ -93,20 +93,16 @@ class CosimSlave(CosimBlock, Fmi2Slave):
     def terminate(self):
         self._terminate()
 
-    def get_real(self, vrs):
-        return self._get_reals(vrs)
-
-    def set_real(self, vrs, values):
-        self._set_reals(vrs, values)
+    # The calls of every step are the base's methods themselves (one Python call less).
+    get_real = CosimBlock._get_reals
+    set_real = CosimBlock._set_reals
+    do_step = CosimBlock._step
 
     def get_integer(self, vrs):
         return self._get_values("integer", "GetInteger", vrs, "Integer")
 
     def set_integer(self, vrs, values):
         self._set_values("integer", "SetInteger", vrs, values, "Integer")
-
-    def do_step(self, current_time: float, step_size: float) -> bool:
-        return self._step(current_time, step_size)
 
     # ------------------------------------------------------------------ model description
     def to_xml(self, model_options: Dict[str, str] = dict()) -> Element:

@@ -111,11 +111,9 @@ class CosimSlave3(CosimBlock, Fmi3Slave):
     def terminate(self):
         self._terminate()
 
-    def get_float64(self, vrs):
-        return self._get_reals(vrs)
-
-    def set_float64(self, vrs, values):
-        self._set_reals(vrs, values)
+    # The get and set of every step are the base's methods themselves (one call less).
+    get_float64 = CosimBlock._get_reals
+    set_float64 = CosimBlock._set_reals
 
     def get_int32(self, vrs):
         return self._get_values("integer", "GetInt32", vrs, "Int32")

@@ -31,6 +31,6 @@ class TipPDController(CosimSlave):
         self.controller = TipPD(self.v["Kp"], self.v["Kd"])
 
     def compute_outputs(self):
-        x_d, v_d, y, v_e = (self.finite_input(name) for name in INPUTS)
+        x_d, v_d, y, v_e = self.finite_inputs(INPUTS)
         self.v["tau"] = self.controller.torque(x_d, v_d, y, v_e)
         self.v["error"] = x_d - y
