@@ -1,8 +1,8 @@
 """Cost per step of each of our pythonfmu FMUs, against the pythonfmu floor plus its model's
 own numerics.
 
-Run with ``python tests/benchmarks/fmu_cost.py [--steps N] [--repeats R] [--fmi 2 3]
-[--json FILE]`` (not collected by pytest). Issue 17 asks of every Python FMU: cost <= 2 x
+Run with ``python tests/benchmarks/fmu_cost.py [--batch-ms T] [--repeats R] [--fmi 2 3]
+[--fmu NAME ...] [--json FILE]`` (not collected by pytest; about 3 minutes). Issue 17 asks of every Python FMU: cost <= 2 x
 floor + numerics, i.e. the ratio (cost - numerics) / floor at most 2. Per FMU and FMI
 version (2.0 built with pythonfmu, 3.0 with pythonfmu3):
 
@@ -23,8 +23,8 @@ numerics
 
 Each figure is the CPU time of this thread (``time.thread_time``: on a shared machine the
 wall clock also counts the time other processes hold the cores), the best of ``R``
-repetitions of ``N`` steps, the repetitions of an FMU's figures interleaved; all
-measured in this one run.
+runs of about ``T`` ms (9 of 20 ms by default; see :func:`best_of`), the runs of an FMU's
+figures interleaved; all measured in this one run.
 """
 from __future__ import annotations
 
@@ -55,6 +55,8 @@ from orchestrator.core.fmu_interface import FmuInterface  # noqa: E402
 
 #: The criterion of issue 17: (cost - numerics) / floor at most this.
 LIMIT = 2.0
+#: Steps of the warm-up run, and the fewest steps of a timed run.
+WARM_UP, MIN_STEPS = 20, 30
 
 #: The FMI 3.0 twin of ``noop_fmu.py`` (pythonfmu3; FMI 3.0 requires the independent
 #: variable ``time``).
@@ -96,7 +98,7 @@ class FmiSteps:
     (see the module docstring), timed: ``run()`` is the microseconds per step of the next
     ``steps`` steps; :meth:`close` checks that no call failed and frees the instance."""
 
-    def __init__(self, path: Path, name: str, steps: int):
+    def __init__(self, path: Path, name: str, steps: int = WARM_UP):
         interface = FmuInterface.read(path)
         ports = interface.ports.values()
         inputs = [p.name for p in ports if p.causality == "input" and p.type == "Real"]
@@ -279,7 +281,7 @@ class NumericsSteps:
     """Batches of the component calls of one step of ``name`` (see :data:`NUMERICS`),
     timed like :class:`FmiSteps`."""
 
-    def __init__(self, name: str, steps: int):
+    def __init__(self, name: str, steps: int = WARM_UP):
         block = source_block(name)
         given = SCENARIO_INPUTS.get(name, {})
         inputs = {}
@@ -313,7 +315,7 @@ class NumericsSteps:
 
 
 # ---------------------------------------------------------------------- report
-def measure(fmi_versions, steps: int, repeats: int, names=None) -> dict:
+def measure(fmi_versions, batch_us: float, repeats: int, names=None) -> dict:
     """Every figure of the report: per FMI version the floor, per FMU its numerics and its
     cost in each version, the repetitions of each FMU's figures interleaved (so that a
     change of the machine's load shifts them alike)."""
@@ -323,14 +325,14 @@ def measure(fmi_versions, steps: int, repeats: int, names=None) -> dict:
         for version in fmi_versions:
             (Path(folder) / f"fmi{version}").mkdir()
             floors[version] = best_of([FmiSteps(noop[version](Path(folder) / f"fmi{version}"),
-                                                "Noop", 10 * steps)], repeats)[0]
+                                                "Noop")], repeats, batch_us)[0]
     load = os.getloadavg()
     rows = []
     names = list(fmus.FMU_SCRIPTS) if names is None else names
     paths = {version: ensure_fmus(names, fmi_version=version) for version in fmi_versions}
     for name in names:
-        numerics, *costs = best_of([NumericsSteps(name, steps)] + [
-            FmiSteps(paths[version][name], name, steps) for version in fmi_versions], repeats)
+        numerics, *costs = best_of([NumericsSteps(name)] + [
+            FmiSteps(paths[version][name], name) for version in fmi_versions], repeats, batch_us)
         for version, cost in zip(fmi_versions, costs):
             ratio = (cost - numerics) / floors[version]
             rows.append({"fmu": name, "fmi": f"{version}.0", "floor_us": floors[version],
@@ -338,13 +340,21 @@ def measure(fmi_versions, steps: int, repeats: int, names=None) -> dict:
                          "pass": ratio <= LIMIT})
     return {"machine": {"cpu": _cpu(), "cores": os.cpu_count(), "python": platform.python_version(),
                         "load_before": load, "load_after": None},
-            "steps": steps, "repeats": repeats, "limit": LIMIT, "rows": rows}
+            "batch_us": batch_us, "repeats": repeats, "limit": LIMIT, "rows": rows}
 
 
-def best_of(runners, repeats: int) -> list:
+def best_of(runners, repeats: int, batch_us: float) -> list:
     """The best (least) figure of each runner over ``repeats`` rounds, one run of every
-    runner a round; the FMI instances are closed (and checked) at the end."""
+    runner a round, after one warm-up run of :data:`WARM_UP` steps each (first-step work,
+    caches); a run is as many steps as take about ``batch_us`` microseconds in the
+    slowest runner (at least :data:`MIN_STEPS`), all runners the same number, so that
+    their states stay alike. The FMI instances are closed (and checked) at the end."""
     try:
+        for runner in runners:
+            runner.steps = WARM_UP
+        slowest = max(runner.run() for runner in runners)
+        for runner in runners:
+            runner.steps = max(MIN_STEPS, int(batch_us / slowest))
         figures = [[runner.run() for runner in runners] for _ in range(repeats)]
         return [min(column) for column in zip(*figures)]
     finally:
@@ -365,19 +375,20 @@ def _cpu() -> str:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=2000)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--batch-ms", type=float, default=20.0,
+                        help="CPU time of one timed run of an FMU's steps (default 20 ms)")
+    parser.add_argument("--repeats", type=int, default=9)
     parser.add_argument("--fmi", type=int, nargs="+", default=[2, 3], choices=(2, 3))
     parser.add_argument("--fmu", nargs="+", choices=list(fmus.FMU_SCRIPTS),
                         help="only these FMUs (default: all)")
     parser.add_argument("--json", type=Path, help="also write the figures to this file")
     args = parser.parse_args(argv)
-    report = measure(args.fmi, args.steps, args.repeats, args.fmu)
+    report = measure(args.fmi, 1e3 * args.batch_ms, args.repeats, args.fmu)
     report["machine"]["load_after"] = os.getloadavg()
     machine = report["machine"]
     print(f"{machine['cpu']}, {machine['cores']} cores, Python {machine['python']}; load "
           f"{machine['load_before'][0]:.2f} before, {machine['load_after'][0]:.2f} after; best "
-          f"of {args.repeats} x {args.steps} steps")
+          f"of {args.repeats} runs of about {args.batch_ms:g} ms each")
     print(f"{'FMU':26s} {'FMI':>4s} {'floor':>7s} {'numerics':>9s} {'cost':>8s} "
           f"{'(cost-num)/floor':>16s}  <= {LIMIT:g}")
     for row in report["rows"]:
