@@ -21,6 +21,16 @@ numerics
     made for the default parameters), called straight from Python with the same inputs,
     already as the floats and arrays the component takes: no FMI, no ports.
 
+Printed per FMU and version: the floor, the numerics, the cost, the ratio and pass/fail,
+and where ``cost - numerics`` goes: the adapter's Python (``adapter``: the same steps on
+the FMU's class from the source tree, its FMI callbacks called straight from Python,
+minus the numerics) and the FMI path (``FMI path``: the cost minus that; the floor is the
+FMI path of a do-nothing FMU); and the floor at the model's load: the FMI path of a
+do-nothing FMU whose step also runs the model's numerics (:data:`LOADED_NOOP`), which
+grows with them (measured: 7.3 us doing nothing, 11.6 us with one 5x5 ``numpy.linalg.solve``
+a step, 28.6 us with 60: the FMI library's and fmpy's code runs out of cold caches), with
+the ratio (cost - numerics) / that floor.
+
 Each figure is the CPU time of this thread (``time.thread_time``: on a shared machine the
 wall clock also counts the time other processes hold the cores), the best of ``R``
 runs of about ``T`` ms (9 of 20 ms by default; see :func:`best_of`), the runs of an FMU's
@@ -79,16 +89,49 @@ class Noop(Fmi3Slave):
         return True
 '''
 
+#: A do-nothing FMU whose step also runs a model's numerics (``WORK``, set by
+#: :func:`measure` in the FMU's module, which lives in this process): the floor at the
+#: load of that model, per FMI version. One instance each, whatever the model.
+LOADED_NOOP = {
+    2: ("loaded_noop2", """from pythonfmu import Fmi2Causality, Fmi2Slave, Real
+
+WORK = None  # the numerics of one step of a model (fmu_cost.py sets it)
+
+
+class Noop(Fmi2Slave):
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.u = 0.0
+        self.y = 0.0
+        self.register_variable(Real("u", causality=Fmi2Causality.input))
+        self.register_variable(Real("y", causality=Fmi2Causality.output))
+
+    def do_step(self, current_time, step_size):
+        WORK()
+        self.y = self.u
+        return True
+"""),
+    3: ("loaded_noop3", NOOP3.replace("from pythonfmu3 import", "WORK = None  # (as above)\n"
+                                      "from pythonfmu3 import", 1)
+        .replace("        self.y = self.u\n", "        WORK()\n        self.y = self.u\n"))}
+
 #: Inputs of a scenario-like step where the start values would take a trivial branch:
 #: the surface penetrated by 1 mm (surface-probe's contact).
 SCENARIO_INPUTS = {"CompliantSurface": {"x[1]": 1.001}}
 
 
 def build_noop3(folder: Path) -> Path:
-    script = folder / "noop3_fmu.py"
-    script.write_text(NOOP3)
-    subprocess.run([sys.executable, "-m", "pythonfmu3", "build", "-f", str(script), "-d",
-                    str(folder), "--no-external-tool"], check=True, capture_output=True)
+    return build_script(folder, "noop3_fmu", NOOP3, 3)
+
+
+def build_script(folder: Path, module: str, text: str, fmi_version: int) -> Path:
+    """Build the slave script ``text`` (module ``module``) into ``folder/Noop.fmu``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    script = folder / f"{module}.py"
+    script.write_text(text)
+    subprocess.run([sys.executable, "-m", "pythonfmu" if fmi_version == 2 else "pythonfmu3",
+                    "build", "-f", str(script), "-d", str(folder), "--no-external-tool"],
+                   check=True, capture_output=True)
     return folder / "Noop.fmu"
 
 
@@ -137,6 +180,41 @@ class FmiSteps:
                 raise RuntimeError(f"{self.name} logged {self.instance.errors_logged} error(s)")
         finally:
             self.instance.close()
+
+
+class PythonSteps:
+    """The same steps as :class:`FmiSteps` on an instance of the FMU's class from the
+    source tree, its FMI callbacks called straight from Python (``set_real``,
+    ``do_step``, ``get_real``): what the adapter's Python costs without the FMI path."""
+
+    def __init__(self, name: str, steps: int = WARM_UP):
+        self.block = block = source_block(name)
+        references = {var.name: reference for reference, var in block.vars.items()}
+        self.inputs = [references[n] for n in block._inputs]
+        self.outputs = [references[n] for n in block._outputs]
+        given = SCENARIO_INPUTS.get(name, {})
+        self.starts = [float(given.get(n, block.v[n])) for n in block._inputs]
+        self.sample = float(block.v.get("dT", 1e-3))
+        self.name, self.steps, self.k = name, steps, 0
+
+    def run(self) -> float:
+        block, inputs, outputs, starts, h = (self.block, self.inputs, self.outputs,
+                                             self.starts, self.sample)
+        set_real, do_step, get_real = block.set_real, block.do_step, block.get_real
+        first = self.k
+        start = time.thread_time()
+        for k in range(first, first + self.steps):
+            values = list(starts)
+            if values:
+                values[0] = starts[0] + 1e-6 * math.sin(k)
+            set_real(inputs, values)
+            do_step(k * h, h)
+            get_real(outputs)
+        elapsed = time.thread_time() - start
+        self.k = first + self.steps
+        if block.failure is not None:
+            raise RuntimeError(f"{self.name}: {block.failure}")
+        return elapsed / self.steps * 1e6
 
 
 # ---------------------------------------------------------------------- numerics alone
@@ -298,17 +376,27 @@ class NumericsSteps:
         self.h = block.v.get("dT", 1e-3)
         self.step = NUMERICS[name](block, self.inputs, self.h)
         self.steps, self.k = steps, 0
+        self.vector = (self.inputs[self.first]
+                       if isinstance(self.inputs[self.first], np.ndarray) else None)
+
+    def one(self, k: int) -> None:
+        """Step ``k``: its inputs (the first varied), then its numerics."""
+        if self.vector is not None:
+            self.vector[0] = self.start + 1e-6 * math.sin(k)
+        else:
+            self.inputs[self.first] = self.start + 1e-6 * math.sin(k)
+        self.step(k * self.h)
+
+    def next(self) -> None:
+        """The next step (:meth:`one`), for the loaded floor's FMU."""
+        self.one(self.k)
+        self.k += 1
 
     def run(self) -> float:
-        step, h, first, inputs, start0 = self.step, self.h, self.k, self.inputs, self.start
-        vector = inputs[self.first] if isinstance(inputs[self.first], np.ndarray) else None
+        one, first = self.one, self.k
         start = time.thread_time()
         for k in range(first, first + self.steps):
-            if vector is not None:
-                vector[0] = start0 + 1e-6 * math.sin(k)
-            else:
-                inputs[self.first] = start0 + 1e-6 * math.sin(k)
-            step(k * h)
+            one(k)
         elapsed = time.thread_time() - start
         self.k = first + self.steps
         return elapsed / self.steps * 1e6
@@ -316,39 +404,57 @@ class NumericsSteps:
 
 # ---------------------------------------------------------------------- report
 def measure(fmi_versions, batch_us: float, repeats: int, names=None) -> dict:
-    """Every figure of the report: per FMI version the floor, per FMU its numerics and its
-    cost in each version, the repetitions of each FMU's figures interleaved (so that a
-    change of the machine's load shifts them alike)."""
-    with tempfile.TemporaryDirectory() as folder:
-        noop = {2: build_noop, 3: build_noop3}
-        floors = {}
-        for version in fmi_versions:
-            (Path(folder) / f"fmi{version}").mkdir()
-            floors[version] = best_of([FmiSteps(noop[version](Path(folder) / f"fmi{version}"),
-                                                "Noop")], repeats, batch_us)[0]
+    """Every figure of the report: per FMI version the floor, per FMU its numerics, its
+    adapter's Python, its cost and the floor at its load in each version, the runs of
+    each FMU's figures interleaved (so that a change of the machine's load shifts them
+    alike)."""
     load = os.getloadavg()
-    rows = []
     names = list(fmus.FMU_SCRIPTS) if names is None else names
     paths = {version: ensure_fmus(names, fmi_version=version) for version in fmi_versions}
-    for name in names:
-        numerics, *costs = best_of([NumericsSteps(name)] + [
-            FmiSteps(paths[version][name], name) for version in fmi_versions], repeats, batch_us)
-        for version, cost in zip(fmi_versions, costs):
-            ratio = (cost - numerics) / floors[version]
-            rows.append({"fmu": name, "fmi": f"{version}.0", "floor_us": floors[version],
-                         "numerics_us": numerics, "cost_us": cost, "ratio": ratio,
-                         "pass": ratio <= LIMIT})
+    rows = []
+    with tempfile.TemporaryDirectory() as folder:
+        folder = Path(folder)
+        noop = {2: build_noop, 3: build_noop3}
+        floors, loaded, work = {}, {}, {}
+        for version in fmi_versions:
+            (folder / f"fmi{version}").mkdir()
+            floors[version] = best_of([FmiSteps(noop[version](folder / f"fmi{version}"),
+                                                "Noop")], repeats, batch_us)[0]
+            module, text = LOADED_NOOP[version]
+            loaded[version] = FmiSteps(build_script(folder / module, module, text, version),
+                                       "Noop")
+            work[version] = sys.modules[module]  # the loaded FMU's slave module
+        try:
+            for name in names:
+                for version in fmi_versions:
+                    work[version].WORK = NumericsSteps(name).next
+                numerics, python, *costs = best_of(
+                    [NumericsSteps(name), PythonSteps(name)]
+                    + [FmiSteps(paths[version][name], name) for version in fmi_versions]
+                    + [loaded[version] for version in fmi_versions], repeats, batch_us,
+                    keep=tuple(loaded.values()))
+                for version, cost, at_load in zip(fmi_versions, costs, costs[len(fmi_versions):]):
+                    ratio = (cost - numerics) / floors[version]
+                    rows.append({"fmu": name, "fmi": f"{version}.0", "floor_us": floors[version],
+                                 "numerics_us": numerics, "python_us": python, "cost_us": cost,
+                                 "ratio": ratio, "pass": ratio <= LIMIT,
+                                 "floor_at_load_us": at_load - numerics,
+                                 "ratio_at_load": (cost - numerics) / (at_load - numerics)})
+        finally:
+            for runner in loaded.values():
+                runner.close()
     return {"machine": {"cpu": _cpu(), "cores": os.cpu_count(), "python": platform.python_version(),
                         "load_before": load, "load_after": None},
             "batch_us": batch_us, "repeats": repeats, "limit": LIMIT, "rows": rows}
 
 
-def best_of(runners, repeats: int, batch_us: float) -> list:
+def best_of(runners, repeats: int, batch_us: float, keep=()) -> list:
     """The best (least) figure of each runner over ``repeats`` rounds, one run of every
     runner a round, after one warm-up run of :data:`WARM_UP` steps each (first-step work,
     caches); a run is as many steps as take about ``batch_us`` microseconds in the
     slowest runner (at least :data:`MIN_STEPS`), all runners the same number, so that
-    their states stay alike. The FMI instances are closed (and checked) at the end."""
+    their states stay alike. The FMI instances are closed (and checked) at the end, but
+    those in ``keep``."""
     try:
         for runner in runners:
             runner.steps = WARM_UP
@@ -359,7 +465,7 @@ def best_of(runners, repeats: int, batch_us: float) -> list:
         return [min(column) for column in zip(*figures)]
     finally:
         for runner in runners:
-            if isinstance(runner, FmiSteps):
+            if isinstance(runner, FmiSteps) and runner not in keep:
                 runner.close()
 
 
@@ -389,11 +495,14 @@ def main(argv=None) -> int:
     print(f"{machine['cpu']}, {machine['cores']} cores, Python {machine['python']}; load "
           f"{machine['load_before'][0]:.2f} before, {machine['load_after'][0]:.2f} after; best "
           f"of {args.repeats} runs of about {args.batch_ms:g} ms each")
-    print(f"{'FMU':26s} {'FMI':>4s} {'floor':>7s} {'numerics':>9s} {'cost':>8s} "
-          f"{'(cost-num)/floor':>16s}  <= {LIMIT:g}")
+    print(f"{'FMU':26s} {'FMI':>4s} {'floor':>6s} {'numerics':>9s} {'cost':>7s} "
+          f"{'(cost-num)/floor':>16s} <={LIMIT:g}  {'adapter':>7s} {'FMI path':>8s} "
+          f"{'floor at load':>13s} {'ratio':>6s}")
     for row in report["rows"]:
-        print(f"{row['fmu']:26s} {row['fmi']:>4s} {row['floor_us']:7.1f} {row['numerics_us']:9.1f} "
-              f"{row['cost_us']:8.1f} {row['ratio']:16.2f}  {'pass' if row['pass'] else 'FAIL'}")
+        print(f"{row['fmu']:26s} {row['fmi']:>4s} {row['floor_us']:6.1f} {row['numerics_us']:9.1f} "
+              f"{row['cost_us']:7.1f} {row['ratio']:16.2f} {'pass' if row['pass'] else 'FAIL'}  "
+              f"{row['python_us'] - row['numerics_us']:7.1f} {row['cost_us'] - row['python_us']:8.1f} "
+              f"{row['floor_at_load_us']:13.1f} {row['ratio_at_load']:6.2f}")
     if args.json:
         args.json.write_text(json.dumps(report, indent=1))
     return 0
