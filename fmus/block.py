@@ -180,9 +180,23 @@ def vector_reader(name: str, size: int) -> Callable[[dict], tuple]:
 
 
 @lru_cache(maxsize=None)
+def vectors_reader(names: tuple, size: int) -> Callable[[dict], tuple]:
+    """:func:`reader` of the elements of every vector ``names``, one after the other."""
+    return reader(sum((vector_names(name, size) for name in names), ()))
+
+
+@lru_cache(maxsize=None)
 def names_reader(names: tuple) -> Callable[[dict], tuple]:
     """:func:`reader` of ``names``, kept."""
     return reader(names)
+
+
+def floats(values) -> list:
+    """``values`` (an array or a sequence of numbers) as a list of floats, the same
+    numbers (an array of doubles in one call)."""
+    if type(values) is np.ndarray and values.dtype.char == "d":
+        return values.tolist()
+    return list(map(float, values))
 
 
 def all_finite(values: np.ndarray) -> bool:
@@ -388,10 +402,7 @@ class CosimBlock:
 
     def set_vector(self, name: str, values) -> None:
         """Write ``values`` (floats, or an array) to ``name[1..len(values)]`` as floats."""
-        if type(values) is np.ndarray and values.dtype.char == "d":
-            values = values.tolist()  # the same floats, in one call
-        else:
-            values = list(map(float, values))
+        values = floats(values)
         self.v.update(zip(vector_names(name, len(values)), values))
 
     def check_sample_time(self, h: float, name: str = "dT", what: str = "sample time"):
@@ -409,6 +420,14 @@ class CosimBlock:
                 return value
             raise InvalidValue(f"input {name} = {value} is not finite")
         return np.array(self.finite_elements(name, size))
+
+    def finite_vectors(self, names: tuple, size: int) -> list:
+        """:meth:`finite_input` of each input vector of ``names`` (of ``size`` elements
+        each), the elements read and checked at once."""
+        elements = vectors_reader(names, size)(self.v)
+        if not math.isfinite(sum(elements)):  # one is not (or the sum overflows)
+            return [self.finite_input(name, size) for name in names]
+        return [np.array(elements[i:i + size]) for i in range(0, len(elements), size)]
 
     def finite_elements(self, name: str, size: int) -> tuple:
         """The elements of the input vector ``name[1..size]`` as floats, refusing NaN and

@@ -12,13 +12,16 @@ is known), uncompensated (ignored) or adaptive (estimated from zero with gain ``
 from components.arm import AnthropomorphicArm as ArmModel
 from components.arm import PAYLOAD_PARAMETER_NAMES, Payload
 from components.force_control import PassivityForceController as Controller
-from fmus.block import InvalidValue
+from fmus.block import InvalidValue, floats, vector_names
 from fmus.slave import CosimSlave
 
 THETA_UNITS = ("kg", "kg.m", "kg.m", "kg.m", "kg.m2", "kg.m2", "kg.m2", "kg.m2", "kg.m2",
                "kg.m2")
 MOTION = (("x_d", "m"), ("v_d", "m/s"), ("a_d", "m/s2"))
 INPUTS = ("q", "q_dot", "f") + tuple(name for name, _ in MOTION) + ("f_d",)
+#: The outputs of a sample, in the order compute_outputs writes them.
+SAMPLE_OUTPUTS = sum((vector_names(name, 3) for name in ("tau", "e", "Dx", "Df")),
+                     vector_names("theta_hat", len(PAYLOAD_PARAMETER_NAMES)))
 
 
 class PassivityForceController(CosimSlave):
@@ -75,16 +78,15 @@ class PassivityForceController(CosimSlave):
         self.pending = None
 
     def compute_outputs(self):
-        values = [self.finite_input(name, 3) for name in INPUTS[:-1]]
+        values = self.finite_vectors(INPUTS[:-1], 3)
         try:  # the desired pose must be reachable (and not at a kinematic singularity)
             self.controller.arm.inverse_kinematics(values[3], max_condition=self.v[
                 "max_condition_number"])
         except ValueError as error:
             raise InvalidValue(f"input x_d at t = {self.time:.6g} s: {error}") from None
         output, self.pending = self.controller.evaluate(*values, fd=self.finite_input("f_d"))
-        for name in ("tau", "e", "Dx", "Df"):
-            self.set_vector(name, getattr(output, name))
-        self.set_vector("theta_hat", output.theta_hat)
+        self.v.update(zip(SAMPLE_OUTPUTS, floats(output.theta_hat) + floats(output.tau)
+                          + floats(output.e) + floats(output.Dx) + floats(output.Df)))
 
     def advance(self, t, h):
         self.check_sample_time(h, what="controller sample time")
