@@ -720,7 +720,8 @@ class CosimBlock:
             self._set_values("real", self.SET_REAL, references, values, "real")
             return
         self.v.update(zip(names, values))
-        self._outputs_stale = True
+        if len(values):  # as a setter would: only a value set makes the outputs stale
+            self._outputs_stale = True
 
     # ------------------------------------------------------------------ step
     def _step_refusal(self, current_time: float, step_size: float) -> Optional[str]:
