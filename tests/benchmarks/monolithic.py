@@ -17,7 +17,10 @@ from orchestrator.core.master import Master
 
 
 class PythonInstance:
-    """A slave object with the interface of :class:`orchestrator.core.binding.FmuInstance`."""
+    """A slave object with the interface of :class:`orchestrator.core.binding.FmuInstance`
+    (its log is not captured: ``messages`` stays empty)."""
+
+    messages, messages_dropped = (), 0
 
     def __init__(self, name, interface):
         self.name, self.interface = name, interface
@@ -34,7 +37,7 @@ class PythonInstance:
             self.variables[name].setter(value)
 
     def enter_initialization_mode(self):
-        pass
+        self.slave.enter_initialization_mode()
 
     def exit_initialization_mode(self):
         self.slave.exit_initialization_mode()
