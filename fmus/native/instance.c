@@ -227,8 +227,13 @@ int instance_terminate(Instance *instance, const char *call) {
 }
 
 /* ------------------------------------------------------------------ values */
-/* The position of the variable of ``kind`` with value reference ``reference``, or -1. */
+/* The position of the variable of ``kind`` with value reference ``reference``, or -1:
+ * at once where the references are the positions (our model descriptions number them
+ * so), else by a search of the table. */
 static int position(unsigned int reference, enum Kind kind) {
+    if (reference < MODEL_VARIABLE_COUNT && MODEL_VARIABLES[reference].reference == reference &&
+        MODEL_VARIABLES[reference].kind == kind)
+        return (int)reference;
     for (size_t i = 0; i < MODEL_VARIABLE_COUNT; i++)
         if (MODEL_VARIABLES[i].reference == reference && MODEL_VARIABLES[i].kind == kind)
             return (int)i;
@@ -366,26 +371,41 @@ static void step_refusal(const Instance *instance, double t, double h, char *rea
         reason[0] = '\0';
 }
 
+/* The name of the step from t in messages: "fmi2DoStep at t = 0.5 s". */
+static void step_call(const Instance *instance, double t, char *call, size_t size) {
+    snprintf(call, size, "%sDoStep at t = %.9g s", instance->fmi, t);
+}
+
+/* A model hook of the step from t failed: its error, named by the step. */
+static int step_failed(Instance *instance, double t) {
+    char call[64];
+    step_call(instance, t, call, sizeof call);
+    return hook_failed(instance, call);
+}
+
 int instance_step(Instance *instance, double t, double h) {
     char call[64], reason[512];
-    snprintf(call, sizeof call, "%sDoStep at t = %.9g s", instance->fmi, t);
     if (instance->error[0] != '\0') {
+        step_call(instance, t, call, sizeof call);
         instance_log(instance, "refused %s after an earlier error (%s)", call, instance->error);
         return -1;
     }
     step_refusal(instance, t, h, reason, sizeof reason);
-    if (reason[0] != '\0') return instance_refuse(instance, call, reason);
-    /* the order of fmus/block.py, _step */
+    if (reason[0] != '\0') {
+        step_call(instance, t, call, sizeof call);
+        return instance_refuse(instance, call, reason);
+    }
+    /* the order of fmus/block.py, _step; the call's name is formatted only on a failure */
     if ((!instance->built || (MODEL.commits_sample && instance->stale)) && refresh(instance) != 0)
-        return hook_failed(instance, call);
+        return step_failed(instance, t);
     if (MODEL.advance != NULL && MODEL.advance(&instance->block, t, h) != 0)
-        return hook_failed(instance, call);
+        return step_failed(instance, t);
     instance->block.time = t + h;
     instance->time_known = 1;
     if (!(MODEL.memoryless && !instance->stale) && evaluate(instance) != 0)
-        return hook_failed(instance, call);
+        return step_failed(instance, t);
     if (MODEL.stepped != NULL && MODEL.stepped(&instance->block) != 0)
-        return hook_failed(instance, call);
+        return step_failed(instance, t);
     return 0;
 }
 
