@@ -2,17 +2,59 @@
 from __future__ import annotations
 
 import argparse
+import math
+from importlib import metadata
 
 from ..build import BUILDS
+from ..core.values import shortened
 from . import commands
+
+
+def _number(text: str, what: str, accepts) -> float:
+    """``text`` as a finite float that ``accepts``, else an argparse error saying ``what``
+    the option takes (argparse prints it with the option's name and exits 2)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value) or not accepts(value):
+        raise argparse.ArgumentTypeError(f"takes {what}, got {shortened(repr(text))}")
+    return value
+
+
+def step_seconds(text: str) -> float:
+    """``--step``: a finite number > 0 [s]."""
+    return _number(text, "a finite number of seconds > 0", lambda v: v > 0)
+
+
+def stop_seconds(text: str) -> float:
+    """``--stop``: a finite number >= 0 [s]."""
+    return _number(text, "a finite number of seconds >= 0", lambda v: v >= 0)
+
+
+def count(text: str) -> int:
+    """``--record-every``, ``--workers``: an integer >= 1."""
+    digits = text.strip().lstrip("+")
+    if not digits.isdigit() or int(digits) < 1:
+        raise argparse.ArgumentTypeError(f"takes an integer >= 1, got {shortened(repr(text))}")
+    return int(digits)
+
+
+def _version() -> str:
+    try:
+        return metadata.version("manipulator-cosim")
+    except metadata.PackageNotFoundError:  # a checkout on PYTHONPATH, not installed
+        return "unknown (not installed)"
 
 
 def _add_run_options(parser, with_out=True) -> None:
     parser.add_argument("--set", action="append", metavar="NAME=VALUE",
                         help="set a system parameter (see 'show') or COMPONENT.PARAMETER; "
                              "repeatable")
-    parser.add_argument("--step", type=float, help="base communication step h [s]")
-    parser.add_argument("--stop", type=float, help="stop time [s] (a multiple of the step)")
+    parser.add_argument("--step", type=step_seconds,
+                        help="base communication step h [s], finite and > 0")
+    parser.add_argument("--stop", type=stop_seconds,
+                        help="stop time [s] (a multiple of the step), finite and >= 0")
     parser.add_argument("--algorithm", choices=["gauss-seidel", "jacobi"],
                         help="master algorithm (default: the system's, gauss-seidel)")
     parser.add_argument("--replace", action="append", metavar="NAME=FMU_OR_TYPE",
@@ -33,9 +75,10 @@ def _add_run_options(parser, with_out=True) -> None:
         parser.add_argument("--coupling-pc", action="store_true",
                             help="a passivity observer and controller at every bond "
                                  "(implies --energy-audit)")
-        parser.add_argument("--record-every", type=int, metavar="N",
-                            help="stream every N-th step's row to results.csv in chunks "
-                                 "during the run (flat memory for long runs)")
+        parser.add_argument("--record-every", type=count, metavar="N",
+                            help="stream every N-th step's row (N >= 1) and the last "
+                                 "step's to results.csv in chunks during the run (flat "
+                                 "memory for long runs)")
 
 
 def _add_build(parser) -> None:
@@ -49,6 +92,7 @@ def parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(
         prog="mcosim", description="FMI co-simulation of robot-manipulator control: build and "
         "validate the FMUs, run the scenarios, export and run SSP files.")
+    top.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
     p = sub.add_parser("build", help="build every FMU (skips those whose sources did not change)")
     p.add_argument("--out", help="folder for the FMUs (default: build/fmus of the checkout, "
@@ -98,7 +142,8 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("crosscheck", help="run scenarios' SSP in fmpy and ecos (Python API "
                                           "and command line) and compare with our master")
     p.add_argument("scenarios", nargs="*", metavar="SCENARIO", help="default: all")
-    p.add_argument("--stop", type=float, help="shorten every run to this stop time [s]")
+    p.add_argument("--stop", type=stop_seconds,
+                   help="shorten every run to this stop time [s], finite and >= 0")
     p.add_argument("--out", help="output folder for crosscheck.csv (default: runs/crosscheck)")
     _add_build(p)
     p.set_defaults(func=commands.cmd_crosscheck)
@@ -140,11 +185,12 @@ def _add_sweep(parser) -> None:
                              "COMPONENT.PARAMETER (as --set takes it); repeatable: the "
                              "sweep runs every combination")
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=2,
+    where.add_argument("--workers", type=count, default=2,
                        help="worker processes of the local Dask cluster (default 2)")
     where.add_argument("--scheduler", metavar="ADDRESS",
                        help="run on an existing Dask scheduler instead of a local cluster")
-    parser.add_argument("--stop", type=float, help="stop time of every run [s]")
+    parser.add_argument("--stop", type=stop_seconds,
+                        help="stop time of every run [s], finite and >= 0")
     _add_build(parser)
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="output folder: runs/<index>/ per run and sweep.csv")

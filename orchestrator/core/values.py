@@ -134,6 +134,31 @@ def convert(port, value):
     return converter(port, value)
 
 
+def checked(port, value):
+    """``value`` converted for ``port`` (:func:`convert`) and, for a real, checked to be
+    finite and within the declared ``[min, max]``: the check of a value given by name
+    (``--set``, ``--grid``) before anything runs, where :func:`convert` leaves a real's
+    range to the FMU. Raises :class:`~orchestrator.core.errors.ConfigurationError`."""
+    converted = convert(port, value)
+    if port.type != "Real" or port.shape is not None:
+        return converted
+    low = -math.inf if port.minimum is None else port.minimum
+    high = math.inf if port.maximum is None else port.maximum
+    unit = f" {port.unit}" if port.unit and port.unit != "1" else ""
+    if not math.isfinite(converted) or not low <= converted <= high:
+        raise ConfigurationError(f"{port.name} = {_shown(value)} is out of range: "
+                                 f"{port.fmi_type} {port.name} takes finite numbers in "
+                                 f"[{low:g}, {high:g}]{unit}")
+    return converted
+
+
+def shortened(text: str, limit: int = 60) -> str:
+    """``text`` cut to at most ``limit`` characters (``...`` and the length said), for
+    messages that quote what they were given."""
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit - 25]}... ({len(text)} characters)"
+
+
 def _shown(value, limit: int = 60) -> str:
-    text = repr(value)
-    return text if len(text) <= limit else text[:limit - 5] + "...'"
+    return shortened(repr(value), limit)
