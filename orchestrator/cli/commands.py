@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 from ..build import BUILDS, fmus_of_build, package_fmus
-from ..core.errors import ConfigurationError, SimulationError
+from ..core.errors import ConfigurationError, Interrupted, SimulationError
 from ..scenarios.parameters import (
     apply_overrides,
     apply_run_settings,
@@ -172,15 +172,19 @@ def _run(system, out, scenario, args) -> int:
                           scenario.plot if scenario else None, progress=not quiet,
                           record_every=args.record_every, energy_audit=args.energy_audit,
                           coupling_pc=args.coupling_pc)
+    except Interrupted as stop:
+        when = "" if stop.time is None else f" at t = {stop.time:.9g} s"
+        print(f"mcosim: run interrupted by {stop.signal_name}{when}", file=sys.stderr)
+        print(f"mcosim: results up to there are in {out / 'results.csv'}", file=sys.stderr)
+        return 128 + stop.signum
     except SimulationError as error:
         print(f"mcosim: run failed: {error}", file=sys.stderr)
-        print(f"mcosim: results up to the failure are in {Path(out) / 'results.csv'}",
+        print(f"mcosim: results up to the failure are in {out / 'results.csv'}",
               file=sys.stderr)
         return EXIT_FAILED_RUN
     if not quiet:
-        written = [str(Path(out) / "results.csv"), str(Path(out) / "summary.json"),
-                   *summary["plots"]]
-        print(f"wrote {', '.join(written)}")
+        written = [out / "results.csv", out / "summary.json", *(out / p for p in summary["plots"])]
+        print(f"wrote {', '.join(map(str, written))}")
         if summary["status"] == "terminated":
             print(f"terminated: component {summary['terminated_by']!r} asked to end the "
                   f"simulation at t = {summary['terminated_at_s']:.9g} s")
@@ -190,9 +194,17 @@ def _run(system, out, scenario, args) -> int:
     return 0
 
 
+def _out(args, default) -> Path:
+    """The run's output folder (``--out`` or ``default``), created and checked writable
+    before anything is built (:func:`orchestrator.runs.outputs.output_folder`)."""
+    from ..runs.outputs import output_folder
+    return output_folder(args.out or default)
+
+
 def cmd_run(args) -> int:
+    out = _out(args, Path("runs") / args.scenario)
     scenario, system = _scenario_system(args.scenario, args)
-    return _run(system, args.out or Path("runs") / args.scenario, scenario, args)
+    return _run(system, out, scenario, args)
 
 
 def cmd_analyze(args) -> int:
@@ -280,6 +292,7 @@ def cmd_export_container(args) -> int:
 def cmd_run_ssp(args) -> int:
     from ..io.ssp import open_ssp
     from ..scenarios import SCENARIOS
+    out = _out(args, Path("runs") / Path(args.file).stem)
     with open_ssp(args.file, resolver=fmus_of_build(args.build)) as system:
         system.fmi_version = int(args.fmi_version or 2)
         _apply_replacements(system, args)  # swapped-in types of ours: from --build
@@ -287,7 +300,6 @@ def cmd_run_ssp(args) -> int:
         apply_overrides(system, _assignments(args))
         _apply_run_settings(system, args)
         scenario = SCENARIOS.get(system.scenario) if system.scenario else None
-        out = args.out or Path("runs") / Path(args.file).stem
         return _run(system, out, scenario, args)
 
 

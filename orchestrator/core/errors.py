@@ -57,3 +57,14 @@ class SimulationError(RuntimeError):
         if self.messages:
             text += "\n  FMU log: " + "\n  FMU log: ".join(self.messages)
         super().__init__(text)
+
+
+class Interrupted(SimulationError):
+    """A run stopped by a signal (``signal_name``: ``SIGINT`` for Ctrl-C, ``SIGTERM``),
+    cleanly, between steps: the rows up to there are kept (``results``). The exit status
+    of the command line is 128 + ``signum`` (130, 143), as a shell reports such a stop."""
+
+    def __init__(self, signum: int, signal_name: str, time: Optional[float], detail: str = ""):
+        self.signum, self.signal_name = signum, signal_name
+        super().__init__("master", "run", time,
+                         detail=f"interrupted by {signal_name}" + (f" ({detail})" if detail else ""))

@@ -7,22 +7,27 @@ step, stop, step order, ``wall_time_s`` of the stepping loop alone, ``realtime_f
 the system-level parameter values, ``status``) and the scenario's key figures. When a
 component fails, everything recorded up to the failure is still written and the summary
 says which component failed, in which call, when, and why, with the scenario's figures
-computed on what was recorded.
+computed on what was recorded and its plots drawn on it, marked so; a run stopped by
+SIGINT or SIGTERM the same, with ``"status": "interrupted"``. The folder is locked for
+the run and cleared of the previous run's files first; ``summary.json`` is strict JSON,
+written atomically, and says ``"running"`` while the run goes on (:mod:`.outputs`).
 """
 from __future__ import annotations
 
 import importlib.util
-import json
+import os
 from pathlib import Path
 from typing import Callable, Optional
 
 import numpy as np
 
-from ..core.errors import SimulationError
+from ..core.errors import Interrupted, SimulationError
+from ..core.interrupts import deferred_interrupt
 from ..core.master import Master
 from ..core.recorder import Results, write_csv
 from ..core.system import System
 from ..studies.energy_audit import audit_extensions
+from .outputs import RESULTS_NAME, OutputLock, clear_previous, output_folder, write_summary
 
 
 def plot_coupling_energy(results: Results, out: Path, system: System) -> Path:
@@ -68,33 +73,96 @@ def plot_outputs(results: Results, out: Path, title: str) -> Path:
     return path
 
 
+def mark_incomplete(path: Path, text: str) -> None:
+    """Put a red band with ``text`` above the figure ``path`` (a PNG), in place: the plot
+    of a failed or stopped run says so in its title."""
+    from matplotlib.figure import Figure
+    from matplotlib.image import imread
+
+    image = imread(path)
+    height, width = image.shape[:2]
+    band, dpi = 40, 100
+    fig = Figure(figsize=(width / dpi, (height + band) / dpi), dpi=dpi)
+    fig.figimage(image, 0, 0)
+    fig.text(0.5, 1 - band / 2 / (height + band), text, ha="center", va="center",
+             color="white", fontsize=10, weight="bold",
+             bbox=dict(facecolor="firebrick", edgecolor="none", pad=6))
+    fig.savefig(path, dpi=dpi)
+
+
+def _figures(summarize, system, results, summary) -> None:
+    """The scenario's figures into ``summary`` (their own ``null_reasons``, for a window
+    the run did not reach, lifted to the summary's); a summary that cannot be computed
+    on what was recorded is ``figures_error``."""
+    if summarize is None or len(results.time) < 2:
+        return
+    try:
+        figures = summarize(system, results)
+    except Exception as problem:  # the rows of a failed run may not allow every figure
+        summary["figures_error"] = str(problem)
+        return
+    reasons = figures.pop("null_reasons", {}) if isinstance(figures, dict) else {}
+    summary["figures"] = figures
+    if reasons:
+        summary.setdefault("null_reasons", {}).update(
+            {f"figures.{name}": why for name, why in reasons.items()})
+
+
+def _plots(system, results, out, plot, summary, incomplete: Optional[str]) -> None:
+    """The plots of ``results`` (also those of a failed or stopped run, marked
+    ``incomplete`` in their title band) into ``summary["plots"]``."""
+    summary["plots"] = []
+    if importlib.util.find_spec("matplotlib") is None:
+        summary["plots_skipped"] = ("matplotlib is not installed: pip install "
+                                    "'manipulator-cosim[plots]'")
+        return
+    if len(results.time) < 2:
+        summary["plots_skipped"] = "fewer than two rows were recorded"
+        return
+    try:
+        plots = plot(system, results, out) if plot is not None else [
+            plot_outputs(results, out, system.name)]
+        if "coupling_energy" in results.info:
+            plots.append(plot_coupling_energy(results, out, system))
+        if incomplete:
+            for path in plots:
+                mark_incomplete(Path(path), incomplete)
+    except Exception as problem:  # the rows of a failed run may not allow every plot
+        summary["plots_error"] = f"{type(problem).__name__}: {problem}"
+        return
+    summary["plots"] = [Path(p).name for p in plots]
+
+
 def execute(system: System, out, summarize: Optional[Callable] = None,
             plot: Optional[Callable] = None, progress: bool = True,
             record_every: Optional[int] = None, energy_audit: bool = False,
             coupling_pc: bool = False) -> dict:
     """Run ``system`` and write its results into ``out``; returns the summary.
 
-    With ``record_every`` the rows of every ``record_every``-th step are streamed to
+    The folder is checked, locked and cleared of the previous run's files first
+    (:mod:`.outputs`); ``summary.json`` says ``"running"`` until the run ends. With
+    ``record_every`` the rows of every ``record_every``-th step are streamed to
     ``results.csv`` in chunks during the run (memory stays flat); the figures and plots
-    are then computed from those rows, read back after the run. On a failure the
-    partial results and the summary are written, then the
+    are then computed from those rows, read back after the run. On a failure, or a stop
+    by SIGINT or SIGTERM (:class:`~orchestrator.core.errors.Interrupted`), the partial
+    results, their plots (marked so) and the summary are written, then the
     :class:`~orchestrator.core.errors.SimulationError` is raised again.
     """
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(out)
+    with OutputLock(out), deferred_interrupt() as interrupt:
+        clear_previous(out)
+        return _execute(system, out, summarize, plot, progress, record_every, energy_audit,
+                        coupling_pc, interrupt)
+
+
+def _execute(system, out, summarize, plot, progress, record_every, energy_audit,
+             coupling_pc, interrupt) -> dict:
     stream = record_every is not None
-    csv_path = out / "results.csv"
+    csv_path = out / RESULTS_NAME
     system.resolve()
     extensions = audit_extensions(system, coupling_pc) if energy_audit or coupling_pc else {}
     master = Master(system, every=record_every or 1, stream_to=csv_path if stream else None,
                     **extensions)
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=master.n_steps, unit="step", desc=system.name, leave=False)
-
-        def report(done):
-            bar.update(done - bar.n)
     summary = {"system": system.name, "scenario": system.scenario,
                "algorithm": system.algorithm, "step_s": system.step,
                "start_s": system.start, "stop_s": system.stop,
@@ -104,29 +172,25 @@ def execute(system: System, out, summarize: Optional[Callable] = None,
                "parameters": {p.name: p.value for p in system.parameters.values()}}
     if system.notes:  # how the system was read, e.g. an SSP without a step: the step used
         summary["notes"] = list(system.notes)
+    write_summary(out, {**summary, "status": "running", "pid": os.getpid()})
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=master.n_steps, unit="step", desc=system.name, leave=False)
+
+        def report(done):
+            bar.update(done - bar.n)
     try:
         results = master.run(report if bar is not None else None)
-    except SimulationError as error:
-        results = getattr(error, "results", None)
-        summary.update(status="failed", error=str(error), failed_component=error.component,
-                       failed_call=error.call, failed_at_s=error.time)
-        for key in ("coupling_energy", "algebraic_loops"):
-            if results is not None and key in results.info:
-                summary[key] = results.info[key]
-        if results is not None:
-            if not stream:
-                write_csv(results, csv_path)
-            completed = int(round((results.time[-1] - system.start) / system.step)) \
-                if len(results.time) else 0
-            summary.update(steps_completed=completed,
-                           wall_time_s=results.info.get("wall_time_s"))
-            if summarize is not None and len(results.time) > 1:
-                try:  # the figures up to the failure are still worth having
-                    summary["figures"] = summarize(system, results)
-                except Exception as problem:
-                    summary["figures_error"] = str(problem)
-        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-        raise
+    except SimulationError as failure:
+        error = failure
+        if interrupt.raised:  # SIGINT or SIGTERM, taken between steps
+            error = Interrupted(interrupt.signum, interrupt.name, failure.time)
+            error.results = getattr(failure, "results", None)
+        _write_failed(system, out, summary, error, summarize, plot, stream)
+        if error is failure:
+            raise
+        raise error from None
     finally:
         if bar is not None:
             bar.close()
@@ -139,20 +203,37 @@ def execute(system: System, out, summarize: Optional[Callable] = None,
     if terminated:  # a component asked to end the simulation: every row so far is kept
         summary.update(terminated_by=terminated["component"],
                        terminated_at_s=terminated["time"])
-    if summarize is not None:
-        summary["figures"] = summarize(system, results)
+    _figures(summarize, system, results, summary)
     for key in ("coupling_energy", "algebraic_loops"):
         if key in results.info:
             summary[key] = results.info[key]
-    plots = []
-    if importlib.util.find_spec("matplotlib") is None:
-        summary["plots_skipped"] = ("matplotlib is not installed: pip install "
-                                    "'manipulator-cosim[plots]'")
-    else:
-        plots = plot(system, results, out) if plot is not None else [
-            plot_outputs(results, out, system.name)]
-        if "coupling_energy" in results.info:
-            plots.append(plot_coupling_energy(results, out, system))
-    summary["plots"] = [Path(p).name for p in plots]
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    _plots(system, results, out, plot, summary, None)
+    write_summary(out, summary)
     return summary
+
+
+def _write_failed(system, out, summary, error, summarize, plot, stream) -> None:
+    """The rows, figures, plots (marked) and summary of a failed or interrupted run."""
+    results = getattr(error, "results", None)
+    if isinstance(error, Interrupted):
+        summary.update(status="interrupted", interrupted_by=error.signal_name,
+                       interrupted_at_s=error.time, error=str(error))
+    else:
+        summary.update(status="failed", error=str(error), failed_component=error.component,
+                       failed_call=error.call, failed_at_s=error.time)
+    if results is not None:
+        for key in ("coupling_energy", "algebraic_loops"):
+            if key in results.info:
+                summary[key] = results.info[key]
+        if not stream:
+            write_csv(results, out / RESULTS_NAME)
+        completed = int(round((results.time[-1] - system.start) / system.step)) \
+            if len(results.time) else 0
+        summary.update(steps_completed=completed,
+                       wall_time_s=results.info.get("wall_time_s"))
+        _figures(summarize, system, results, summary)  # the figures up to the failure
+        when = "" if error.time is None else f" at t = {error.time:.6g} s"
+        what = f"interrupted by {error.signal_name}" if isinstance(error, Interrupted) \
+            else f"failed: component {error.component!r} in {error.call}"
+        _plots(system, results, out, plot, summary, f"run {what}{when}: up to there")
+    write_summary(out, summary)

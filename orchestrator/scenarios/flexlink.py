@@ -105,6 +105,10 @@ def summarize(system: System, results: Results) -> dict:
         "max_err_last_5s": float(tip_error[t >= t_end - 5.0 - 1e-12].max()),
         "recorded_until_s": t_end,
     }
+    if t_end < 5.0 - 1e-12:  # a run cut short: neither 5 s window was reached
+        reason = f"the run ended at t = {t_end:g} s, before the 5 s window"
+        figures.update(max_err_first_5s=None, max_err_last_5s=None, null_reasons={
+            "max_err_first_5s": reason, "max_err_last_5s": reason})
     if "twoport" not in system.components:
         return {**figures, "max_abs_torque": float(np.abs(results["pd.tau"]).max())}
     return {

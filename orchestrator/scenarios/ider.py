@@ -159,6 +159,11 @@ def summarize_case(case: IderCase, consistent: bool, system: System, results: Re
     row = int(round(t_singular / system.step))
     at_singular = row < len(results.time) and abs(results.time[row] - t_singular) < 1e-12
     summary["forces_at_Td"] = forces[row].tolist() if at_singular else None
+    if not at_singular:
+        end = float(results.time[-1])
+        summary["null_reasons"] = {"forces_at_Td": (
+            f"the rows end at t = {end:g} s, before t_singular = {t_singular:g} s"
+            if end < t_singular else f"t_singular = {t_singular:g} s is no recorded time")}
     summary["paper"] = case.paper
     return summary
 
