@@ -128,9 +128,10 @@ class Recorder(Observer):
         self.step = step
         self.t0 = start
         self.every = int(every)
+        self.last = steps  # the last step is recorded also when no every-th one
         self.rows = 0  # base steps offered to the recorder so far
         self._kept = 0  # rows in the buffer
-        capacity = steps // self.every + 1
+        capacity = steps // self.every + 1 + (steps % self.every > 0)
         if stream_to is None and capacity * (len(chosen) + 1) * 8 > MEMORY_LIMIT_BYTES:
             raise ConfigurationError(
                 f"recording {capacity} rows of {len(chosen)} outputs in memory would take "
@@ -156,7 +157,7 @@ class Recorder(Observer):
     def end_step(self, k: int, y: np.ndarray) -> None:
         n = self.rows
         self.rows += 1
-        if n % self.every:
+        if n % self.every and n != self.last:
             return
         if self._kept == len(self._buffer):
             self._flush()
