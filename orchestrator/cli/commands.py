@@ -136,7 +136,7 @@ def cmd_fmus(args) -> int:
         target = Path(args.write)
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_text(reference_page(paths))
-        print(f"wrote {target}")
+        print(f"wrote {Path(target).absolute()}")
     else:
         print(fmu_tables(paths))
     return 0
@@ -224,7 +224,7 @@ def cmd_analyze(args) -> int:
                                         "rhp_zeros", "stable_Kd_ranges")}
     summary["closed_loop_stable"] = analysis["closed_loop"]["stable"]
     print(json.dumps(summary, indent=2))
-    print(f"wrote {out / 'analysis.json'}, bode.png and pole_zero.png")
+    print(f"wrote {out.absolute() / 'analysis.json'}, bode.png and pole_zero.png")
     return 0 if all(c["agrees"] for c in analysis["fmu_cross_check"]) else EXIT_FAILED_RUN
 
 
@@ -242,7 +242,7 @@ def cmd_crosscheck(args) -> int:
     out = Path(args.out or "runs/crosscheck")
     rows = crosscheck(names, out, stop=args.stop, build=args.build)
     print(markdown_table(rows))
-    print(f"wrote {out / 'crosscheck.csv'}")
+    print(f"wrote {out.absolute() / 'crosscheck.csv'}")
     differing = [f"{r['scenario']} in {r['tool']}" for r in rows if r["status"] == "differs"]
     if differing:
         print(f"the state outputs differ from our run of the same algorithm: "
@@ -255,7 +255,7 @@ def cmd_coupling_study(args) -> int:
     out = Path(args.out or "runs/coupling-study")
     rows = contact_study(out=out)
     print(markdown_table(rows))
-    print(f"wrote {out / 'coupling_study.csv'}")
+    print(f"wrote {out.absolute() / 'coupling_study.csv'}")
     return 0
 
 
@@ -269,7 +269,7 @@ def cmd_export_ssp(args) -> int:
     from ..io.ssp import write_ssp
     _, system = _scenario_system(args.scenario, args)
     path = write_ssp(system, args.file)
-    print(f"wrote {path}")
+    print(f"wrote {Path(path).absolute()}")
     return 0
 
 
@@ -285,7 +285,7 @@ def cmd_export_container(args) -> int:
         built = build_container(system, folder, name=target.stem)
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.move(str(built), target)
-    print(f"wrote {target}")
+    print(f"wrote {Path(target).absolute()}")
     return 0
 
 
@@ -329,5 +329,5 @@ def cmd_sweep(args) -> int:
     for line in table:
         print("  ".join(cell.ljust(w) for cell, w in zip(line, widths)) + "  " + line[-1])
     failed = sum(row["status"] != "ok" for row in rows)
-    print(f"{len(rows)} runs, {failed} failed; wrote {Path(args.out) / 'sweep.csv'}")
+    print(f"{len(rows)} runs, {failed} failed; wrote {Path(args.out).absolute() / 'sweep.csv'}")
     return 0 if failed == 0 else 1

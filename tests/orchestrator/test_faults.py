@@ -173,9 +173,9 @@ def test_damaged_and_foreign_files_are_refused(built_fmus, tmp_path):
 def test_ctrl_c_on_the_command_line_keeps_the_results_and_says_so(built_fmus, tmp_path,
                                                                  leftovers,
                                                                  sigint_delivered):
-    """A real SIGINT to ``mcosim run`` in the middle of a long run: exit status 1, the
-    message names the master, the call and the time, results.csv holds the rows up to
-    there, summary.json says failed, and no temporary folder is left behind."""
+    """A real SIGINT to ``mcosim run`` in the middle of a long run: exit status 130, the
+    message names the signal and the time, results.csv holds the rows up to there,
+    summary.json says interrupted, and no temporary folder is left behind."""
     import os
     import re
     import select
@@ -200,10 +200,10 @@ def test_ctrl_c_on_the_command_line_keeps_the_results_and_says_so(built_fmus, tm
             process.kill()
             process.wait()
     err = (seen + err).decode()
-    assert process.returncode == 1, err[-2000:]
-    assert "component 'master' failed in run at t = " in err and "interrupted by the user" in err
+    assert process.returncode == 130, err[-2000:]
+    assert "mcosim: run interrupted by SIGINT at t = " in err
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "failed" and 0.0 < summary["failed_at_s"] < 1000.0
+    assert summary["status"] == "interrupted" and 0.0 < summary["interrupted_at_s"] < 1000.0
     rows = (out / "results.csv").read_text().splitlines()
     assert len(rows) > 2  # header and the rows up to the interruption
 

@@ -75,15 +75,15 @@ def test_failed_run_is_recorded_and_the_sweep_goes_on(built_fmus, tmp_path, sche
                      "trajectory.duration=0.8", "--stop", "0.8", "--scheduler", scheduler,
                      "--out", str(out), "--quiet"]) == 1
     printed = capsys.readouterr().out
-    assert "2 runs, 1 failed" in printed and "k = -1.0 is out of range" in printed
+    assert "2 runs, 1 failed" in printed and "k = -1 is out of range" in printed
     failed, ok = _table(out)
     assert failed["status"] == "failed" and failed["stiffness"] == "-1"
-    assert "parameter k = -1.0 is out of range" in failed["error"]
+    assert "--set stiffness=-1 (sets surface.k): k = -1 is out of range" in failed["error"]
     assert failed["realtime_factor"] == "" and failed["max_force_N"] == ""
     assert ok["status"] == "ok" and ok["error"] == "" and ok["trajectory.duration"] == "0.8"
     # a motion of 0.8 s reaches the same 10 mm penetration: 1e5 N/m * 10 mm
     assert float(ok["max_force_N"]) == pytest.approx(1000.0, rel=1e-9)
-    assert (out / "runs" / "0" / "summary.json").is_file()
+    assert (out / "runs" / "1" / "summary.json").is_file()  # run 0 was refused: no folder
 
 
 @pytest.mark.parametrize("scenario, grid, message", [
