@@ -36,7 +36,7 @@ import shutil
 import sys
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Dict, Iterator, List, Optional, Sequence
+from typing import Callable, Dict, Iterator, List, Optional, Sequence
 
 from ..core.errors import ConfigurationError, SimulationError, unknown_name
 from ..io.tables import write_csv
@@ -202,16 +202,46 @@ def _without_fmu_resources() -> Iterator[None]:
         sys.path[:] = saved
 
 
+#: The loggers that report the normal teardown of a Dask cluster as errors (a comm closed
+#: under a worker, a task of the event loop cancelled), tracebacks and all.
+SHUTDOWN_LOGGERS = ("distributed", "tornado", "asyncio")
+
+
+@contextmanager
+def _quiet_shutdown() -> Iterator[Callable[[], None]]:
+    """Yields ``quiet()``, which silences :data:`SHUTDOWN_LOGGERS` until the block ends:
+    called once every result is in, so that closing the client and the cluster prints
+    no traceback text."""
+    loggers = [logging.getLogger(name) for name in SHUTDOWN_LOGGERS]
+    levels = [logger.level for logger in loggers]
+
+    def quiet() -> None:
+        for logger in loggers:
+            logger.setLevel(logging.CRITICAL + 1)
+    try:
+        yield quiet
+    finally:
+        for logger, level in zip(loggers, levels):
+            logger.setLevel(level)
+
+
 @contextmanager
 def _client(workers: int, scheduler: Optional[str]) -> Iterator:
     from dask.distributed import Client
 
-    if scheduler is not None:
-        with Client(scheduler) as client:
-            yield client
-        return
-    with local_cluster(workers) as cluster, Client(cluster) as client:
-        yield client
+    with _quiet_shutdown() as quiet:
+        if scheduler is not None:
+            with Client(scheduler) as client:
+                try:
+                    yield client
+                finally:
+                    quiet()
+            return
+        with local_cluster(workers) as cluster, Client(cluster) as client:
+            try:
+                yield client
+            finally:
+                quiet()
 
 
 def local_cluster(workers: int):
