@@ -15,6 +15,7 @@ from ..core.errors import ConfigurationError, Interrupted, SimulationError
 from ..scenarios.parameters import (
     apply_overrides,
     apply_run_settings,
+    design_value,
     parse_assignment,
     scenario_system,
 )
@@ -212,14 +213,21 @@ def cmd_analyze(args) -> int:
     from ..studies.flexlink_analysis import analyze_flexlink
     if args.model != "flexlink":
         raise ConfigurationError(f"analyze: unknown model {args.model!r}; valid: flexlink")
-    design = {p.name: p.default for p in get("flexlink-pc").design_parameters}
-    for name, value in _assignments(args):
+    scenario = get("flexlink-pc")
+    design = {p.name: p.default for p in scenario.design_parameters}
+    given = _assignments(args)
+    for name, value in given:
         if name not in design:
             raise ConfigurationError(f"analyze flexlink: unknown parameter {name!r}; valid: "
                                      f"{', '.join(sorted(design))}")
-        design[name] = value
-    out = Path(args.out or "runs/analysis-flexlink")
-    analysis = analyze_flexlink(design, out)
+        design[name] = design_value(scenario, name, value)
+    out = _out(args, "runs/analysis-flexlink")
+    try:
+        analysis = analyze_flexlink(design, out)
+    except ValueError as error:  # the model's own check of a design value's range
+        settings = " ".join(f"--set {n}={v}" for n, v in given)
+        raise ConfigurationError(f"analyze flexlink {settings}: {error}".replace("  ", " ")
+                                 ) from None
     summary = {k: analysis[k] for k in ("natural_frequencies_hz", "clamped_frequencies_hz",
                                         "rhp_zeros", "stable_Kd_ranges")}
     summary["closed_loop_stable"] = analysis["closed_loop"]["stable"]

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import time
 from pathlib import Path
 from typing import Callable, Optional
 
@@ -119,6 +120,7 @@ def _plots(system, results, out, plot, summary, incomplete: Optional[str]) -> No
     if len(results.time) < 2:
         summary["plots_skipped"] = "fewer than two rows were recorded"
         return
+    started = time.time_ns() - 10 ** 9  # file times are coarser than the clock
     try:
         plots = plot(system, results, out) if plot is not None else [
             plot_outputs(results, out, system.name)]
@@ -127,10 +129,12 @@ def _plots(system, results, out, plot, summary, incomplete: Optional[str]) -> No
         if incomplete:
             for path in plots:
                 mark_incomplete(Path(path), incomplete)
-    except Exception as problem:  # the rows of a failed run may not allow every plot
-        summary["plots_error"] = f"{type(problem).__name__}: {problem}"
-        return
-    summary["plots"] = [Path(p).name for p in plots]
+    except (KeyboardInterrupt, Exception) as problem:  # the rows of a failed run may not
+        # allow every plot; a second Ctrl-C or SIGTERM while plotting: the summary stays
+        summary["plots_error"] = ("interrupted while plotting" if isinstance(
+            problem, KeyboardInterrupt) else f"{type(problem).__name__}: {problem}")
+        plots = sorted(p for p in Path(out).glob("*.png") if p.stat().st_mtime_ns >= started)
+    summary["plots"] = [Path(p).name for p in plots]  # the next run removes them
 
 
 def execute(system: System, out, summarize: Optional[Callable] = None,

@@ -149,3 +149,12 @@ def test_steps_beyond_the_exact_count_are_refused(built_fmus, no_run, tmp_path, 
     status, err = mcosim("run", "surface-probe", *options, "--quiet", "--out", str(tmp_path))
     assert status == 2 and not no_run
     assert "steps: the stop must be >= the start and at most 9007199254740992" in err
+
+
+@pytest.mark.parametrize("value", REFUSED)
+def test_analyze_refuses_every_bad_design_value(tmp_path, value):
+    for parameter in [p.name for p in SCENARIOS["flexlink-pc"].design_parameters]:
+        status, err = mcosim("analyze", "flexlink", "--set", f"{parameter}={value}",
+                             "--out", str(tmp_path))
+        assert status == 2 and f"--set {parameter}=" in err and len(err) < 1000, err
+        assert "takes a finite number" in err

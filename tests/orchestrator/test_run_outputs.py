@@ -180,3 +180,19 @@ def test_a_signal_stops_the_run_with_every_row_and_says_interrupted(built_fmus, 
     assert not (out / LOCK_NAME).exists()
     assert sorted(p.name for p in out.iterdir()) == ["results.csv", "summary.json",
                                                     "surface_probe.png"]
+
+
+@pytest.mark.skipif(importlib.util.find_spec("matplotlib") is None, reason="plots extra")
+def test_a_plot_that_fails_halfway_is_reported_and_its_files_listed(built_fmus, tmp_path):
+    from orchestrator.scenarios import get
+
+    def plot(system, results, out):
+        (out / "first.png").write_bytes(b"written before the failure")
+        raise KeyError("a column the rows lack")
+    system = get("surface-probe").system()
+    system.stop = 0.01
+    summary = execute(system, tmp_path, plot=plot, progress=False)
+    assert summary["status"] == "completed" and summary["plots"] == ["first.png"]
+    assert summary["plots_error"] == "KeyError: 'a column the rows lack'"
+    clear_previous(tmp_path)  # the next run removes what this one wrote
+    assert not (tmp_path / "first.png").exists()
