@@ -50,6 +50,25 @@ def test_run_writes_results_summary_and_plot(built_fmus, tmp_path):
     assert abs(figures["final_virtual_energy_J"]) < 0.01 * figures["peak_stored_energy_J"]
 
 
+def test_version(capsys):
+    from importlib import metadata
+
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0
+    assert capsys.readouterr().out == f"mcosim {metadata.version('manipulator-cosim')}\n"
+
+
+def test_the_wrote_line_gives_full_paths(built_fmus, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "surface-probe", "--stop", "0.01", "--out", "here"]) == 0
+    wrote = next(line for line in capsys.readouterr().out.splitlines()
+                 if line.startswith("wrote "))
+    assert wrote == (f"wrote {tmp_path / 'here' / 'results.csv'}, "
+                     f"{tmp_path / 'here' / 'summary.json'}, "
+                     f"{tmp_path / 'here' / 'surface_probe.png'}")
+
+
 def test_set_step_stop_and_algorithm(built_fmus, tmp_path):
     out = tmp_path / "run"
     assert main(["run", "surface-probe", "--out", str(out), "--quiet", "--set",
