@@ -143,8 +143,9 @@ def execute(system: System, out, summarize: Optional[Callable] = None,
             coupling_pc: bool = False) -> dict:
     """Run ``system`` and write its results into ``out``; returns the summary.
 
-    The folder is checked, locked and cleared of the previous run's files first
-    (:mod:`.outputs`); ``summary.json`` says ``"running"`` until the run ends. With
+    The folder is checked and locked first, and cleared of the previous run's files once
+    the system is accepted (:mod:`.outputs`: a refused system leaves them);
+    ``summary.json`` says ``"running"`` until the run ends. With
     ``record_every`` the rows of every ``record_every``-th step are streamed to
     ``results.csv`` in chunks during the run (memory stays flat); the figures and plots
     are then computed from those rows, read back after the run. On a failure, or a stop
@@ -154,7 +155,6 @@ def execute(system: System, out, summarize: Optional[Callable] = None,
     """
     out = output_folder(out)
     with OutputLock(out), deferred_interrupt() as interrupt:
-        clear_previous(out)
         return _execute(system, out, summarize, plot, progress, record_every, energy_audit,
                         coupling_pc, interrupt)
 
@@ -167,6 +167,7 @@ def _execute(system, out, summarize, plot, progress, record_every, energy_audit,
     extensions = audit_extensions(system, coupling_pc) if energy_audit or coupling_pc else {}
     master = Master(system, every=record_every or 1, stream_to=csv_path if stream else None,
                     **extensions)
+    clear_previous(out)  # the system is accepted: the previous run's files go
     summary = {"system": system.name, "scenario": system.scenario,
                "algorithm": system.algorithm, "step_s": system.step,
                "start_s": system.start, "stop_s": system.stop,

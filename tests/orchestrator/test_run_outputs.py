@@ -196,3 +196,15 @@ def test_a_plot_that_fails_halfway_is_reported_and_its_files_listed(built_fmus, 
     assert summary["plots_error"] == "KeyError: 'a column the rows lack'"
     clear_previous(tmp_path)  # the next run removes what this one wrote
     assert not (tmp_path / "first.png").exists()
+
+
+def test_a_refused_system_leaves_the_previous_run_and_the_lock_goes(built_fmus, tmp_path):
+    from orchestrator.scenarios import get
+
+    (tmp_path / "results.csv").write_text("the previous run's rows")
+    system = get("surface-probe").system()
+    system.stop = 0.0105  # no multiple of the step
+    with pytest.raises(ConfigurationError, match="is not a multiple of the step"):
+        execute(system, tmp_path, progress=False)
+    assert (tmp_path / "results.csv").read_text() == "the previous run's rows"
+    assert not (tmp_path / LOCK_NAME).exists()
