@@ -203,6 +203,8 @@ def _out(args, default) -> Path:
 
 
 def cmd_run(args) -> int:
+    from ..scenarios import get
+    get(args.scenario)  # an unknown name is refused before any folder is made
     out = _out(args, Path("runs") / args.scenario)
     scenario, system = _scenario_system(args.scenario, args)
     return _run(system, out, scenario, args)
@@ -300,8 +302,8 @@ def cmd_export_container(args) -> int:
 def cmd_run_ssp(args) -> int:
     from ..io.ssp import open_ssp
     from ..scenarios import SCENARIOS
-    out = _out(args, Path("runs") / Path(args.file).stem)
     with open_ssp(args.file, resolver=fmus_of_build(args.build)) as system:
+        out = _out(args, Path("runs") / Path(args.file).stem)  # before any FMU is built
         system.fmi_version = int(args.fmi_version or 2)
         _apply_replacements(system, args)  # swapped-in types of ours: from --build
         system.resolve()
