@@ -40,7 +40,13 @@ from typing import Callable, Dict, Iterator, List, Optional, Sequence
 
 from ..core.errors import ConfigurationError, SimulationError, unknown_name
 from ..io.tables import write_csv
-from ..scenarios.parameters import BUILDS, parse_value, scenario_system
+from ..scenarios.parameters import (
+    BUILDS,
+    check_values,
+    design_value,
+    parse_value,
+    scenario_system,
+)
 
 COLUMNS = ("status", "error", "wall_time_s", "realtime_factor")
 NUMERIC_TYPES = ("Real", "Integer")
@@ -129,6 +135,14 @@ def check_grid(scenario, grid: Dict[str, list], stop: Optional[float] = None,
                 if not isinstance(value, numbers.Real):
                     raise ConfigurationError(f"grid parameter {name!r} is numeric; "
                                              f"{value!r} is not a number")
+        for value in values:  # as mcosim run --set checks it: type, range, finite
+            try:
+                if name in design:
+                    design_value(scenario, name, value)
+                else:
+                    check_values(base, [(name, value)])
+            except ConfigurationError as error:
+                raise ConfigurationError(f"grid parameter {name!r}: {error}") from None
 
 
 def _port(system, reference: str):

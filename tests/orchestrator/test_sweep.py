@@ -71,19 +71,18 @@ def scheduler():
 def test_failed_run_is_recorded_and_the_sweep_goes_on(built_fmus, tmp_path, scheduler,
                                                       capsys):
     out = tmp_path / "sweep"
-    assert _command(["surface-probe", "--grid", "stiffness=-1,1e5", "--grid",
-                     "trajectory.duration=0.8", "--stop", "0.8", "--scheduler", scheduler,
-                     "--out", str(out), "--quiet"]) == 1
+    assert _command(["flexlink-nopc", "--grid", "Kd=8,0.8", "--stop", "1.5", "--scheduler",
+                     scheduler, "--out", str(out), "--quiet"]) == 1
     printed = capsys.readouterr().out
-    assert "2 runs, 1 failed" in printed and "k = -1 is out of range" in printed
+    assert "2 runs, 1 failed" in printed and "the link state diverged" in printed
     failed, ok = _table(out)
-    assert failed["status"] == "failed" and failed["stiffness"] == "-1"
-    assert "--set stiffness=-1 (sets surface.k): k = -1 is out of range" in failed["error"]
-    assert failed["realtime_factor"] == "" and failed["max_force_N"] == ""
-    assert ok["status"] == "ok" and ok["error"] == "" and ok["trajectory.duration"] == "0.8"
-    # a motion of 0.8 s reaches the same 10 mm penetration: 1e5 N/m * 10 mm
-    assert float(ok["max_force_N"]) == pytest.approx(1000.0, rel=1e-9)
-    assert (out / "runs" / "1" / "summary.json").is_file()  # run 0 was refused: no folder
+    assert failed["status"] == "failed" and failed["Kd"] == "8"
+    assert "component 'plant' failed in fmi2DoStep at t = 1.099 s" in failed["error"]
+    assert failed["realtime_factor"] == ""
+    assert float(failed["recorded_until_s"]) == pytest.approx(1.099)  # figures until then
+    assert ok["status"] == "ok" and ok["error"] == "" and ok["Kd"] == "0.8"
+    assert float(ok["recorded_until_s"]) == pytest.approx(1.5)
+    assert (out / "runs" / "0" / "summary.json").is_file()
 
 
 @pytest.mark.parametrize("scenario, grid, message", [
@@ -99,6 +98,11 @@ def test_failed_run_is_recorded_and_the_sweep_goes_on(built_fmus, tmp_path, sche
     ("surface-probe", {"trajectory.duration": ["long"]},
      "grid parameter 'trajectory.duration' is numeric; 'long' is not a number"),
     ("flexlink-pc", {"Kd": ["high"]}, "grid parameter 'Kd' is numeric; 'high'"),
+    ("flexlink-pc", {"Kd": [1.0, float("nan")]}, "grid parameter 'Kd': --set Kd=nan: the "
+     "design parameter Kd of scenario 'flexlink-pc' takes a finite number"),
+    ("surface-probe", {"stiffness": [1e5, -1]}, "grid parameter 'stiffness': --set "
+     "stiffness=-1 (sets surface.k): k = -1 is out of range: Real k takes finite numbers "
+     "in [0, inf] N/m"),
     ("surface-probe", {}, "a sweep needs at least one --grid"),
     ("no-such-scenario", {"stiffness": [1.0]}, "unknown scenario 'no-such-scenario'"),
 ])
