@@ -208,3 +208,23 @@ def test_a_refused_system_leaves_the_previous_run_and_the_lock_goes(built_fmus, 
         execute(system, tmp_path, progress=False)
     assert (tmp_path / "results.csv").read_text() == "the previous run's rows"
     assert not (tmp_path / LOCK_NAME).exists()
+
+
+@pytest.mark.slow
+def test_a_killed_run_leaves_a_running_summary_and_a_stale_lock_the_next_run_takes(
+        built_fmus, tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "summary.json").write_text(json.dumps({"status": "completed",
+                                                  "plots": ["surface_probe.png"]}))
+    (out / "surface_probe.png").write_bytes(b"an earlier run's plot")
+    process, _ = started_run(out)
+    process.kill()  # SIGKILL: nothing of ours runs
+    process.wait()
+    killed = strict_json((out / "summary.json").read_text())
+    assert killed["status"] == "running" and killed["pid"] == process.pid
+    assert json.loads((out / LOCK_NAME).read_text())["pid"] == process.pid
+    assert not (out / "surface_probe.png").exists()  # not beside the killed run's rows
+    assert main(["run", "surface-probe", "--stop", "0.01", "--quiet", "--out", str(out)]) == 0
+    assert strict_json((out / "summary.json").read_text())["status"] == "completed"
+    assert not (out / LOCK_NAME).exists()
