@@ -64,7 +64,6 @@ class Interrupted(SimulationError):
     cleanly, between steps: the rows up to there are kept (``results``). The exit status
     of the command line is 128 + ``signum`` (130, 143), as a shell reports such a stop."""
 
-    def __init__(self, signum: int, signal_name: str, time: Optional[float], detail: str = ""):
+    def __init__(self, signum: int, signal_name: str, time: Optional[float]):
         self.signum, self.signal_name = signum, signal_name
-        super().__init__("master", "run", time,
-                         detail=f"interrupted by {signal_name}" + (f" ({detail})" if detail else ""))
+        super().__init__("master", "run", time, detail=f"interrupted by {signal_name}")
