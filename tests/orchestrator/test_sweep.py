@@ -166,3 +166,20 @@ def test_workers_ignore_fmu_resource_folders_on_the_parents_path(built_fmus, tmp
     finally:
         sys.path.remove(str(resources))
     assert rows[0]["status"] == "ok", rows[0]["error"]
+
+
+def test_a_sweep_process_prints_no_traceback_text(built_fmus, tmp_path):
+    """The whole command in a process of its own, to its exit (where Dask's teardown
+    logged closed comms and cancelled tasks with their tracebacks)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    done = subprocess.run([sys.executable, "-m", "orchestrator", "sweep", "surface-probe",
+                           "--grid", "stiffness=5e4,1e5", "--stop", "0.1", "--workers", "2",
+                           "--out", str(tmp_path / "sweep"), "--quiet"],
+                          capture_output=True, text=True, timeout=300,
+                          cwd=Path(__file__).resolve().parents[2])
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "2 runs, 0 failed" in done.stdout
+    assert "Traceback" not in done.stderr and "Error" not in done.stderr, done.stderr[-2000:]
