@@ -11,10 +11,11 @@ import sys
 from pathlib import Path
 
 from ..build import BUILDS, fmus_of_build, package_fmus
-from ..core.errors import ConfigurationError, SimulationError
+from ..core.errors import ConfigurationError, Interrupted, SimulationError
 from ..scenarios.parameters import (
     apply_overrides,
     apply_run_settings,
+    design_value,
     parse_assignment,
     scenario_system,
 )
@@ -136,7 +137,7 @@ def cmd_fmus(args) -> int:
         target = Path(args.write)
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_text(reference_page(paths))
-        print(f"wrote {target}")
+        print(f"wrote {Path(target).absolute()}")
     else:
         print(fmu_tables(paths))
     return 0
@@ -172,15 +173,19 @@ def _run(system, out, scenario, args) -> int:
                           scenario.plot if scenario else None, progress=not quiet,
                           record_every=args.record_every, energy_audit=args.energy_audit,
                           coupling_pc=args.coupling_pc)
+    except Interrupted as stop:
+        when = "" if stop.time is None else f" at t = {stop.time:.9g} s"
+        print(f"mcosim: run interrupted by {stop.signal_name}{when}", file=sys.stderr)
+        print(f"mcosim: results up to there are in {out / 'results.csv'}", file=sys.stderr)
+        return 128 + stop.signum
     except SimulationError as error:
         print(f"mcosim: run failed: {error}", file=sys.stderr)
-        print(f"mcosim: results up to the failure are in {Path(out) / 'results.csv'}",
+        print(f"mcosim: results up to the failure are in {out / 'results.csv'}",
               file=sys.stderr)
         return EXIT_FAILED_RUN
     if not quiet:
-        written = [str(Path(out) / "results.csv"), str(Path(out) / "summary.json"),
-                   *summary["plots"]]
-        print(f"wrote {', '.join(written)}")
+        written = [out / "results.csv", out / "summary.json", *(out / p for p in summary["plots"])]
+        print(f"wrote {', '.join(map(str, written))}")
         if summary["status"] == "terminated":
             print(f"terminated: component {summary['terminated_by']!r} asked to end the "
                   f"simulation at t = {summary['terminated_at_s']:.9g} s")
@@ -190,9 +195,19 @@ def _run(system, out, scenario, args) -> int:
     return 0
 
 
+def _out(args, default) -> Path:
+    """The run's output folder (``--out`` or ``default``), created and checked writable
+    before anything is built (:func:`orchestrator.runs.outputs.output_folder`)."""
+    from ..runs.outputs import output_folder
+    return output_folder(args.out or default)
+
+
 def cmd_run(args) -> int:
+    from ..scenarios import get
+    get(args.scenario)  # an unknown name is refused before any folder is made
+    out = _out(args, Path("runs") / args.scenario)
     scenario, system = _scenario_system(args.scenario, args)
-    return _run(system, args.out or Path("runs") / args.scenario, scenario, args)
+    return _run(system, out, scenario, args)
 
 
 def cmd_analyze(args) -> int:
@@ -200,19 +215,26 @@ def cmd_analyze(args) -> int:
     from ..studies.flexlink_analysis import analyze_flexlink
     if args.model != "flexlink":
         raise ConfigurationError(f"analyze: unknown model {args.model!r}; valid: flexlink")
-    design = {p.name: p.default for p in get("flexlink-pc").design_parameters}
-    for name, value in _assignments(args):
+    scenario = get("flexlink-pc")
+    design = {p.name: p.default for p in scenario.design_parameters}
+    given = _assignments(args)
+    for name, value in given:
         if name not in design:
             raise ConfigurationError(f"analyze flexlink: unknown parameter {name!r}; valid: "
                                      f"{', '.join(sorted(design))}")
-        design[name] = value
-    out = Path(args.out or "runs/analysis-flexlink")
-    analysis = analyze_flexlink(design, out)
+        design[name] = design_value(scenario, name, value)
+    out = _out(args, "runs/analysis-flexlink")
+    try:
+        analysis = analyze_flexlink(design, out)
+    except ValueError as error:  # the model's own check of a design value's range
+        settings = " ".join(f"--set {n}={v}" for n, v in given)
+        raise ConfigurationError(f"analyze flexlink {settings}: {error}".replace("  ", " ")
+                                 ) from None
     summary = {k: analysis[k] for k in ("natural_frequencies_hz", "clamped_frequencies_hz",
                                         "rhp_zeros", "stable_Kd_ranges")}
     summary["closed_loop_stable"] = analysis["closed_loop"]["stable"]
     print(json.dumps(summary, indent=2))
-    print(f"wrote {out / 'analysis.json'}, bode.png and pole_zero.png")
+    print(f"wrote {out.absolute() / 'analysis.json'}, bode.png and pole_zero.png")
     return 0 if all(c["agrees"] for c in analysis["fmu_cross_check"]) else EXIT_FAILED_RUN
 
 
@@ -230,7 +252,7 @@ def cmd_crosscheck(args) -> int:
     out = Path(args.out or "runs/crosscheck")
     rows = crosscheck(names, out, stop=args.stop, build=args.build)
     print(markdown_table(rows))
-    print(f"wrote {out / 'crosscheck.csv'}")
+    print(f"wrote {out.absolute() / 'crosscheck.csv'}")
     differing = [f"{r['scenario']} in {r['tool']}" for r in rows if r["status"] == "differs"]
     if differing:
         print(f"the state outputs differ from our run of the same algorithm: "
@@ -243,7 +265,7 @@ def cmd_coupling_study(args) -> int:
     out = Path(args.out or "runs/coupling-study")
     rows = contact_study(out=out)
     print(markdown_table(rows))
-    print(f"wrote {out / 'coupling_study.csv'}")
+    print(f"wrote {out.absolute() / 'coupling_study.csv'}")
     return 0
 
 
@@ -257,7 +279,7 @@ def cmd_export_ssp(args) -> int:
     from ..io.ssp import write_ssp
     _, system = _scenario_system(args.scenario, args)
     path = write_ssp(system, args.file)
-    print(f"wrote {path}")
+    print(f"wrote {Path(path).absolute()}")
     return 0
 
 
@@ -273,7 +295,7 @@ def cmd_export_container(args) -> int:
         built = build_container(system, folder, name=target.stem)
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.move(str(built), target)
-    print(f"wrote {target}")
+    print(f"wrote {Path(target).absolute()}")
     return 0
 
 
@@ -281,13 +303,13 @@ def cmd_run_ssp(args) -> int:
     from ..io.ssp import open_ssp
     from ..scenarios import SCENARIOS
     with open_ssp(args.file, resolver=fmus_of_build(args.build)) as system:
+        out = _out(args, Path("runs") / Path(args.file).stem)  # before any FMU is built
         system.fmi_version = int(args.fmi_version or 2)
         _apply_replacements(system, args)  # swapped-in types of ours: from --build
         system.resolve()
         apply_overrides(system, _assignments(args))
         _apply_run_settings(system, args)
         scenario = SCENARIOS.get(system.scenario) if system.scenario else None
-        out = args.out or Path("runs") / Path(args.file).stem
         return _run(system, out, scenario, args)
 
 
@@ -317,5 +339,5 @@ def cmd_sweep(args) -> int:
     for line in table:
         print("  ".join(cell.ljust(w) for cell, w in zip(line, widths)) + "  " + line[-1])
     failed = sum(row["status"] != "ok" for row in rows)
-    print(f"{len(rows)} runs, {failed} failed; wrote {Path(args.out) / 'sweep.csv'}")
+    print(f"{len(rows)} runs, {failed} failed; wrote {Path(args.out).absolute() / 'sweep.csv'}")
     return 0 if failed == 0 else 1
