@@ -26,6 +26,8 @@ from .errors import ConfigurationError, unknown_name
 from .observers import Observer
 
 CSV_FORMAT = "%.17g"
+#: The time column: the shortest text that reads back exactly (Python's float repr).
+TIME_FORMAT = "%r"
 CHUNK_ROWS = 4096
 #: A streaming recorder writes its rows at least this often (wall time, checked every
 #: FLUSH_CHECK_ROWS rows): a crash loses at most CHUNK_ROWS rows or this much of the run.
@@ -71,11 +73,12 @@ class CsvSink:
         if not len(rows) or self.failure is not None:
             return
         if not len(typed_rows):
-            line = ",".join([CSV_FORMAT] * rows.shape[1]) + "\n"
+            line = ",".join([TIME_FORMAT] + [CSV_FORMAT] * (rows.shape[1] - 1)) + "\n"
             text = "".join(line % tuple(row) for row in rows.tolist())
         else:
-            text = "".join(",".join([*(CSV_FORMAT % v for v in row), *map(typed_cell, typed)])
-                           + "\n" for row, typed in zip(rows, typed_rows))
+            text = "".join(",".join([TIME_FORMAT % row[0], *(CSV_FORMAT % v for v in row[1:]),
+                                     *map(typed_cell, typed)]) + "\n"
+                           for row, typed in zip(rows.tolist(), typed_rows))
         self._append(text, len(rows))
 
     def _append(self, text: str, rows: int) -> None:
@@ -222,7 +225,7 @@ class Recorder(Observer):
         compiled loop, which calls this, moves none)."""
         n = self.rows + np.arange(len(ys))
         self.rows += len(ys)
-        kept = np.nonzero(n % self.every == 0)[0]
+        kept = np.nonzero((n % self.every == 0) | (n == self.last))[0]
         while len(kept):
             if self._kept == len(self._buffer):
                 self._flush()
@@ -295,7 +298,8 @@ class Recorder(Observer):
 
 def write_csv(results: "Results", path) -> Path:
     """Write ``results`` as ``results.csv``: a header ``time,<names>``, one row per
-    recorded step, 17 significant digits; the typed columns after the real ones."""
+    recorded step, the time as the shortest text that reads back exactly, the values with
+    17 significant digits; the typed columns after the real ones."""
     sink = CsvSink(path, [*results.names, *results.typed])
     try:
         sink.write(np.column_stack([results.time, results.data]),

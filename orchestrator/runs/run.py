@@ -1,8 +1,9 @@
 """Run a system into an output folder: ``results.csv``, ``summary.json`` and plots.
 
 ``results.csv`` has the columns ``time`` and ``component.variable`` for every recorded
-output, one row per communication step, written with 17 significant digits so that two
-runs can be compared bit for bit. ``summary.json`` records the run (system, algorithm,
+output, one row per communication step, the time as the shortest text that reads back
+exactly and the values with 17 significant digits, so that two runs can be compared bit
+for bit. ``summary.json`` records the run (system, algorithm,
 step, stop, step order, ``wall_time_s`` of the stepping loop alone, ``realtime_factor``,
 the system-level parameter values, ``status``) and the scenario's key figures. When a
 component fails, everything recorded up to the failure is still written and the summary

@@ -79,9 +79,9 @@ def test_multi_rate_slow_feedthrough_and_slow_state_output(built_fmus, probe_fmu
     assert_same_outcome(make)
 
 
-@pytest.mark.parametrize("recording", [{"every": 3}, {"record": ["surface.f[1]"]},
+@pytest.mark.parametrize("recording", [{"every": 7}, {"record": ["surface.f[1]"]},
                                        {"stream": True}],
-                         ids=["every 3rd step", "one output", "streamed to CSV"])
+                         ids=["every 7th step (and the last)", "one output", "streamed to CSV"])
 def test_recording_options(built_fmus, tmp_path, recording):
     if recording.pop("stream", False):
         recording["stream_to"] = tmp_path / f"results-{len(list(tmp_path.iterdir()))}.csv"

@@ -53,3 +53,14 @@ def test_an_in_memory_record_too_large_for_memory_is_refused_before_the_run():
                                                  r"memory would take 156\.5 GiB"):
         Recorder([f"c.y{i}" for i in range(20)], 10 ** 9, 1e-3)
     Recorder([f"c.y{i}" for i in range(20)], 10 ** 9, 1e-3, every=10 ** 4)  # 100 001 rows
+
+
+def test_times_are_the_shortest_text_that_reads_back_values_17_digits(tmp_path):
+    results = rec.Results(np.array([0.0, 0.001, 0.003, 1e-5, 100.1]), ["a.y"],
+                          np.array([[1 / 3], [0.1], [2.0], [-1e300], [np.pi]]))
+    lines = write_csv(results, tmp_path / "results.csv").read_text().splitlines()
+    assert [line.split(",")[0] for line in lines] == ["time", "0.0", "0.001", "0.003",
+                                                      "1e-05", "100.1"]
+    assert lines[1] == "0.0,0.33333333333333331"
+    back = read_csv(tmp_path / "results.csv")
+    assert np.array_equal(back.time, results.time) and np.array_equal(back.data, results.data)
