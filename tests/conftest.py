@@ -12,9 +12,35 @@ import pytest
 
 from orchestrator.build.fmu_build import (FMI_VERSIONS, HASH_SUFFIX, build_script,
                                           default_fmu_dir, ensure_fmus, identifiers,
-                                          is_current)
+                                          is_current, stamped)
+from orchestrator.build.native_build import NATIVE, ensure_native, source_hash
 
 HERE = Path(__file__).parent / "orchestrator"
+
+
+def copy_build(path: Path, folder: Path) -> None:
+    """The FMU ``path`` and its source-hash stamp copied into ``folder``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for suffix in ("", HASH_SUFFIX):
+        shutil.copy2(path.with_name(path.name + suffix), folder)
+
+
+def seed_builds(fmus: Path) -> None:
+    """Copy into the FMU folder ``fmus`` (laid out as ``default_fmu_dir``: ``fmi3/`` and
+    the ``native/`` subfolders) the builds of the checkout that are current: the pythonfmu
+    builds by their source hash, the native builds of those by theirs (their C sources,
+    the pythonfmu build's model description and the compiler)."""
+    for version in FMI_VERSIONS:
+        seed, target = default_fmu_dir(version), fmus / ("fmi3" if version == 3 else "")
+        target.mkdir(parents=True, exist_ok=True)
+        for identifier in identifiers():
+            if not is_current(identifier, seed, version):
+                continue
+            copy_build(seed / f"{identifier}.fmu", target)
+            native = seed / "native" / f"{identifier}.fmu"
+            if identifier in NATIVE and stamped(native, source_hash(
+                    identifier, seed / f"{identifier}.fmu", version)):
+                copy_build(native, target / "native")
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -22,17 +48,12 @@ def private_folders(tmp_path_factory):
     """Every test writes under pytest's own temporary folders only, also where the machine
     is shared with other runs: temporary files (``tempfile`` and ``TMPDIR``, which
     subprocesses and Dask workers inherit) and the FMU builds (``MCOSIM_FMU_DIR``, seeded
-    with the builds of the checkout that are current, so nothing is rebuilt needlessly)."""
+    with the builds of the checkout that are current, pythonfmu and native, so nothing is
+    rebuilt needlessly: see :func:`seed_builds`)."""
     base = tmp_path_factory.mktemp("private")
     temp, fmus = base / "tmp", base / "fmus"
     temp.mkdir()
-    for version in FMI_VERSIONS:
-        seed, target = default_fmu_dir(version), fmus / ("fmi3" if version == 3 else "")
-        target.mkdir(parents=True, exist_ok=True)
-        for identifier in identifiers():
-            if is_current(identifier, seed, version):
-                for suffix in ("", HASH_SUFFIX):
-                    shutil.copy2(seed / f"{identifier}.fmu{suffix}", target)
+    seed_builds(fmus)
     saved = {name: os.environ.get(name) for name in ("TMPDIR", "MCOSIM_FMU_DIR")}
     saved_tempdir = tempfile.tempdir
     os.environ.update(TMPDIR=str(temp), MCOSIM_FMU_DIR=str(fmus))
@@ -50,6 +71,23 @@ def private_folders(tmp_path_factory):
 def built_fmus():
     """The package's FMUs, built on demand into the default folder."""
     return ensure_fmus()
+
+
+@pytest.fixture(scope="session")
+def native_builds(built_fmus):
+    """name -> (pythonfmu build, native build) of every FMU with a native model (FMI 2.0),
+    in the default folders (the private ones, seeded; built there if missing or stale)."""
+    native = ensure_native(python_dir=default_fmu_dir(2))
+    return {name: (built_fmus[name], native[name]) for name in NATIVE}
+
+
+@pytest.fixture(scope="session")
+def native_builds3():
+    """name -> (pythonfmu3 build, native build) of every FMU with a native model (FMI 3.0),
+    as :func:`native_builds`."""
+    python = ensure_fmus(list(NATIVE), fmi_version=3)
+    native = ensure_native(python_dir=default_fmu_dir(3), fmi_version=3)
+    return {name: (python[name], native[name]) for name in NATIVE}
 
 
 @pytest.fixture(scope="session")

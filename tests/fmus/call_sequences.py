@@ -15,13 +15,18 @@ legal or not; after each:
 * the host process is alive (else the script dies);
 * an illegal call logs an error (status Error) naming the call, and from then on every
   step is refused: ``fmi2Discard`` / ``fmi3Error``, never a crash or Fatal;
-* a legal call on an instance that has not failed logs no error, and a legal step
-  returns OK;
+* a legal call on an instance that has not failed logs no error and returns OK, and a
+  legal step returns OK;
+* a non-step call returns OK or Error, never anything else, and Error only with an error
+  logged by that call;
 * every real output reads as a finite number.
 
-pythonfmu and pythonfmu3 let a non-step call return only OK (or Fatal, which destroys the
-instance): an illegal non-step call returns OK with its logged error, and the next step
-is the refusal a host sees (docs/fmu-design.md, "In a foreign host").
+A refused non-step call may return OK or Error: FMI lets an FMU report the error through
+the logger alone or through the status as well. pythonfmu and pythonfmu3 let a non-step
+call return only OK (or Fatal, which destroys the instance), so an illegal non-step call
+of a pythonfmu build returns OK with its logged error, and the next step is the refusal
+a host sees; the native builds return Error (docs/fmu-design.md, "In a foreign host").
+The counts say which: ``illegal calls returned Error`` of the ``illegal calls logged``.
 """
 from __future__ import annotations
 
@@ -43,13 +48,16 @@ from conftest import FMI2_ERROR, FMI2_FATAL, fmu3_instance, fmu_instance  # noqa
 INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED = "instantiated", "init", "step", "done"
 #: The status of a refused step (the same numbers in FMI 2.0 and 3.0).
 REFUSED_STEP = {2: 2, 3: 3}
+#: The statuses a non-step call may return: OK and Error (FMI 2.0 and 3.0 alike).
+OK, ERROR = 0, 3
 UNKNOWN = 99_999
 #: Accessors of each version, by value type, for the unknown value reference.
 ACCESSORS = {2: ("Real", "Integer", "Boolean", "String"),
              3: ("Float64", "Int32", "Int64", "UInt64", "Boolean", "String")}
 BAD_STEPS = ("zero", "negative", "nan step", "infinite step", "nan time", "behind", "ahead")
 #: What the examples did, over all of them (printed at the end, checked by the test).
-COUNTS = {"calls": 0, "steps taken": 0, "steps refused": 0, "illegal calls logged": 0}
+COUNTS = {"calls": 0, "steps taken": 0, "steps refused": 0, "illegal calls logged": 0,
+          "illegal calls returned Error": 0}
 
 
 def machine(path: str, version: int, directory: str):
@@ -76,18 +84,27 @@ def machine(path: str, version: int, directory: str):
 
         # -------------------------------------------------------------- helpers
         def _call(self, label, action, legal):
-            """Make a non-step call; check its log against ``legal``."""
+            """Make a non-step call; check its status and its log against ``legal``."""
             self.calls.append(label)
             COUNTS["calls"] += 1
             before = len(self.instance.errors())
-            action()  # returns OK (fmpy raises on any other status)
+            try:
+                action()
+                status = OK
+            except FMICallException as error:  # fmpy raises on any status but OK
+                status = error.status
             logged = self.instance.errors()[before:]
+            assert status in (OK, ERROR), f"{label} returned {status} ({self.calls})"
+            assert status == OK or logged, \
+                f"{label} returned Error and logged none ({self.calls})"
             if not legal:
                 assert logged, f"illegal {label} logged no error ({self.calls})"
                 COUNTS["illegal calls logged"] += 1
+                COUNTS["illegal calls returned Error"] += status == ERROR
                 self.failed = True
             elif not self.failed:
-                assert not logged, f"legal {label} logged {logged} ({self.calls})"
+                assert status == OK and not logged, \
+                    f"legal {label} returned {status}, logged {logged} ({self.calls})"
 
         # -------------------------------------------------------------- life cycle
         @precondition(lambda self: version == 2)

@@ -6,11 +6,13 @@ assertion, not a dead test run.
   (as a user's script does), each in a new Python process, each exiting 0 with the
   results of every step. Before issue 16 ``SineTrajectory`` as FMI 3.0 aborted there
   7 times in 7 (``corrupted double-linked list``).
-* **Random call sequences**: hypothesis drives each FMU through random sequences of legal
-  and illegal FMI calls (``call_sequences.py``: the FMI state machine, bad steps, unknown
-  value references of every type, parameters after initialisation, sets after
-  terminate), checking that the host lives, that each illegal call logs an error and the
-  next step is refused, and that legal calls succeed.
+* **Random call sequences**: hypothesis drives each FMU, the pythonfmu and the native
+  build, through random sequences of legal and illegal FMI calls (``call_sequences.py``:
+  the FMI state machine, bad steps, unknown value references of every type, parameters
+  after initialisation, sets after terminate), checking that the host lives, that each
+  illegal call logs an error and the next step is refused, and that legal calls succeed.
+  A refused non-step call returns OK in the pythonfmu builds (pythonfmu lets Python
+  return nothing else) and Error in the native builds, every time.
 
 * **No freed memory touched at exit**: such runs (FMI 2.0 and 3.0) and our master on a
   plain pythonfmu FMU, under valgrind's memcheck, report no invalid access from the FMUs'
@@ -19,7 +21,8 @@ assertion, not a dead test run.
   (``core/binding.py``) resets it first; that is what aborted, now and then, with
   ``corrupted double-linked list`` (1 run in 20 on a loaded machine).
 
-The fast subset runs ``SineTrajectory`` and ``CompliantSurface``; the others are slow.
+The fast subset runs ``SineTrajectory`` and ``CompliantSurface`` (both builds); the others
+are slow.
 """
 from __future__ import annotations
 
@@ -36,6 +39,7 @@ import pytest
 from valgrind_log import invalid_accesses_in_fmu
 
 from orchestrator.build.fmu_build import identifiers
+from orchestrator.build.native_build import NATIVE
 
 RUNS = 20
 STEPS = 10
@@ -67,6 +71,16 @@ def fmu(version, name, fmu_paths, fmu3_paths) -> Path:
     return (fmu_paths if version == 2 else fmu3_paths)[name]
 
 
+def by_speed(build: str, names) -> list:
+    """``(build, name)`` parameters of the FMUs ``names``: slow but for :data:`FAST`."""
+    return [pytest.param(build, name, id=f"{build}-{name}",
+                         marks=() if name in FAST else pytest.mark.slow) for name in names]
+
+
+#: The pythonfmu build of every FMU and the native build of every one with a native model.
+EVERY_BUILD = by_speed("python", identifiers()) + by_speed("native", NATIVE)
+
+
 @pytest.mark.parametrize("version", [2, 3])
 @pytest.mark.parametrize("name", EVERY_FMU)
 def test_simulate_fmu_in_fresh_processes_exits_cleanly(version, name, fmu_paths, fmu3_paths):
@@ -85,20 +99,27 @@ def test_simulate_fmu_in_fresh_processes_exits_cleanly(version, name, fmu_paths,
 
 @pytest.mark.fuzz
 @pytest.mark.parametrize("version", [2, 3])
-@pytest.mark.parametrize("name", EVERY_FMU)
+@pytest.mark.parametrize("build, name", EVERY_BUILD)
 def test_random_call_sequences_never_crash_and_illegal_calls_are_refused(
-        version, name, fmu_paths, fmu3_paths):
-    path = fmu(version, name, fmu_paths, fmu3_paths)
+        version, build, name, request):
+    if build == "python":
+        path = request.getfixturevalue("fmu_paths" if version == 2 else "fmu3_paths")[name]
+    else:
+        path = request.getfixturevalue("native_builds" if version == 2 else
+                                       "native_builds3")[name][1]
     result = subprocess.run([sys.executable, str(SEQUENCES), str(path), str(version),
                              str(EXAMPLES)], capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, (result.returncode, result.stdout[-3000:],
                                     result.stderr[-3000:])
-    counts = {key: int(value) for value, key in
-              re.findall(r"(\d+) (calls|steps taken|steps refused|illegal calls logged)",
-                         result.stdout)}
+    counts = {key: int(value) for value, key in re.findall(
+        r"(\d+) (calls|steps taken|steps refused|illegal calls logged|illegal calls "
+        r"returned Error)", result.stdout)}
     # the sequences did reach step mode, and did make illegal calls, in numbers
     assert counts["steps taken"] >= 20 and counts["steps refused"] >= 20, counts
     assert counts["illegal calls logged"] >= 100, counts
+    # a refused call's status: always OK from pythonfmu, always Error from the native build
+    returned_error = counts["illegal calls logged"] if build == "native" else 0
+    assert counts["illegal calls returned Error"] == returned_error, counts
 
 
 #: Hosts that exit after using pythonfmu libraries: fmpy's simulate_fmu of an FMI 2.0 and
