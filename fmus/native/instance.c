@@ -95,6 +95,13 @@ static int refuse_in_state(Instance *instance, const char *call, const char *all
     return instance_refuse(instance, call, reason);
 }
 
+/* A call that would run the model, refused because the instance failed before
+ * (fmus/block.py, _guarded: "refused <call> after an earlier error (<failure>)"). */
+static int refuse_after_failure(Instance *instance, const char *call) {
+    instance_log(instance, "refused %s after an earlier error (%s)", call, instance->error);
+    return -1;
+}
+
 /* A hook's failure: the message it reported becomes the failure of the instance. */
 static int hook_failed(Instance *instance, const char *call) {
     snprintf(instance->error, sizeof instance->error, "%s: %s", call, instance->block.error);
@@ -213,8 +220,8 @@ int instance_exit_initialization(Instance *instance, const char *call) {
              instance->fmi);
     if (transition(instance, call, instance->mode == INITIALIZATION, STEPPING, allowed) != 0)
         return -1;
-    if (instance->error[0] == '\0' && refresh(instance) != 0) return hook_failed(instance, call);
-    return 0;
+    if (instance->error[0] != '\0') return refuse_after_failure(instance, call);
+    return refresh(instance) != 0 ? hook_failed(instance, call) : 0;
 }
 
 int instance_terminate(Instance *instance, const char *call) {
@@ -369,10 +376,7 @@ static void step_refusal(const Instance *instance, double t, double h, char *rea
 int instance_step(Instance *instance, double t, double h) {
     char call[64], reason[512];
     snprintf(call, sizeof call, "%sDoStep at t = %.9g s", instance->fmi, t);
-    if (instance->error[0] != '\0') {
-        instance_log(instance, "refused %s after an earlier error (%s)", call, instance->error);
-        return -1;
-    }
+    if (instance->error[0] != '\0') return refuse_after_failure(instance, call);
     step_refusal(instance, t, h, reason, sizeof reason);
     if (reason[0] != '\0') return instance_refuse(instance, call, reason);
     /* the order of fmus/block.py, _step */

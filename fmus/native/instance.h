@@ -55,7 +55,8 @@ int instance_refuse(Instance *instance, const char *call, const char *reason);
 int instance_start_at(Instance *instance, const char *call, double start, const char *allowed);
 int instance_enter_initialization(Instance *instance, const char *call);
 /* Leaves initialisation: the parameters are checked, the model built, the outputs
- * computed. */
+ * computed; after an earlier failure the model is not run and the call is refused
+ * ("refused <call> after an earlier error (<failure>)", as fmus/block.py logs it). */
 int instance_exit_initialization(Instance *instance, const char *call);
 int instance_terminate(Instance *instance, const char *call);
 

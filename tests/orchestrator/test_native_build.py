@@ -15,10 +15,12 @@ from fmpy.model_description import read_build_description
 
 from orchestrator.build.host_loader import compiler
 from orchestrator.build.native_build import GENERATION_TOOL, NATIVE, PLATFORMS
+from orchestrator.core.errors import SimulationError
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
 
-from native_support import described, drive, logged_errors, own_callbacks, step_errors
+from native_support import (described, drive, instance_in_initialization, logged_errors,
+                            own_callbacks, step_errors)
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 #: Measured agreement of the two builds (numpy's dot and the C sum of three products
@@ -100,6 +102,51 @@ def test_a_non_finite_input_gets_the_pythonfmu_builds_message(native_builds, row
     python, native = (step_errors(path, {}, np.array([row] * 2))
                       for path in native_builds["CompliantSurface"])
     assert "is not finite" in python[0] and native == python
+
+
+#: Failures in initialisation mode: a parameter out of range, found by the first get (the
+#: model runs there), and a refused call, a set of a value reference of no variable.
+FAILURES = {"bad parameter": lambda instance: instance.get_reals(instance.transfer(["f[1]"])),
+            "unknown reference": lambda instance: getattr(
+                instance._fmu, "setReal" if instance.FMI == "fmi2" else "setFloat64")(
+                [99_999], [1.0])}
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("failure", list(FAILURES))
+def test_after_a_failure_the_calls_are_refused_in_the_pythonfmu_builds_words(
+        native_builds, native_builds3, version, failure):
+    """After a failed call in initialisation mode, ExitInitializationMode and a step are
+    refused "after an earlier error", naming it: the Python build's messages word for word
+    (each build returning its own status: the native build Error, the Python build OK
+    from the get and the set, and each a refused step)."""
+    from fmpy.fmi1 import FMICallException
+
+    def messages(path):
+        with instance_in_initialization(path, {"k": -1.0} if failure == "bad parameter"
+                                        else {}) as instance:
+            try:
+                FAILURES[failure](instance)
+            except (SimulationError, FMICallException):
+                pass  # the native build returns Error, the Python build's set OK
+            for call in (instance.exit_initialization_mode,
+                         lambda: instance.do_step(0.0, 1e-3)):
+                with pytest.raises(SimulationError):
+                    call()
+            return [text for status, _, text in instance.messages if status >= 3]
+
+    python, native = (messages(path) for path in
+                      (native_builds if version == 2 else native_builds3)["CompliantSurface"])
+    fmi = f"fmi{version}"
+    first = python[0][len("instance: "):]
+    assert first.startswith(f"{fmi}GetReal: parameter k = -1.0 is out of range"
+                            if version == 2 else f"{fmi}GetFloat64: parameter k = -1.0")\
+        if failure == "bad parameter" else first.startswith(f"{fmi}Set")
+    assert python == [
+        f"instance: {first}",
+        f"instance: refused {fmi}ExitInitializationMode after an earlier error ({first})",
+        f"instance: refused {fmi}DoStep at t = 0 s after an earlier error ({first})"]
+    assert native == python
 
 
 def test_a_host_with_no_environment_runs_it(native_builds, tmp_path):
