@@ -7,7 +7,6 @@ from __future__ import annotations
 import ctypes
 import inspect
 import math
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -20,10 +19,9 @@ from components.arm import (
     WorkspaceError,
     arm_generated,
 )
-from native_support import drive, instance_in_initialization, logged_errors, restored_runs
+from native_support import (c_library, call, drive, logged_errors, ports, python_repr,
+                            restored_runs, step_errors)
 from orchestrator.build.host_loader import compiler
-from orchestrator.core.errors import SimulationError
-from orchestrator.core.fmu_interface import FmuInterface
 
 NATIVE = Path(__file__).resolve().parents[2] / "components" / "native"
 #: The C files of the arm, compiled together for ctypes.
@@ -37,20 +35,8 @@ FUNCTIONS = ("position", "jacobian", "jacobian_rate", "mass_matrix", "coriolis_m
 
 @pytest.fixture(scope="module")
 def library(tmp_path_factory):
-    path = tmp_path_factory.mktemp("arm") / "arm.so"
-    subprocess.run([compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra",
-                    "-Werror", "-o", str(path)] + [str(NATIVE / f"{s}.c") for s in SOURCES]
-                   + ["-lm"], check=True)
-    return ctypes.CDLL(str(path))
-
-
-def call(library, name: str, arrays, size: int) -> np.ndarray:
-    """C function ``name`` on the arrays; its ``size`` outputs."""
-    out = np.zeros(size)
-    keep = [np.ascontiguousarray(a, dtype=float) for a in arrays]
-    getattr(library, name)(*[a.ctypes.data_as(ctypes.c_void_p) for a in keep],
-                           out.ctypes.data_as(ctypes.c_void_p))
-    return out
+    return c_library(tmp_path_factory.mktemp("arm") / "arm.so",
+                     [NATIVE / f"{s}.c" for s in SOURCES])
 
 
 def test_generated_c_is_the_generated_python_on_random_points(library):
@@ -76,16 +62,6 @@ def test_generated_c_is_the_generated_python_on_random_points(library):
             assert np.array_equal(got, expected), (name, np.max(np.abs(got - expected)))
             checked += 1
     assert checked == 200 * len(FUNCTIONS)
-
-
-REPR = ctypes.CFUNCTYPE(None, ctypes.c_double, ctypes.c_void_p, ctypes.c_size_t)
-
-
-@REPR
-def python_repr(value, out, size):
-    """Python's repr, as the FMU's block_repr writes it."""
-    text = repr(value).encode()[:size - 1] + b"\0"
-    ctypes.memmove(out, text, len(text))
 
 
 class NativeArm:
@@ -207,10 +183,6 @@ RTOL = 1e-12
 START = (0.0, 0.5107190074142862, -1.4290801259655663)  # x0 = (1, 0, 0), elbow up
 
 
-def ports(path, causality):
-    return [p.name for p in FmuInterface.read(path).ports.values() if p.causality == causality]
-
-
 def forcing(steps: int, h: float, payload: Payload | None = None, seed: int = 17) -> np.ndarray:
     """tau, f_ext per step: the gravity torques of the start pose (of the arm with
     ``payload``, default none) plus swings of +-60 N m
@@ -274,19 +246,6 @@ def test_bad_parameters_log_the_python_builds_messages(native_builds, values):
     python, native = native_builds["AnthropomorphicArm"]
     expected = logged_errors(python, values)
     assert expected and logged_errors(native, values) == expected
-
-
-def step_errors(path, parameters: dict, inputs: np.ndarray, h: float) -> list:
-    """What the FMU logs with status Error in a run of ``inputs`` that fails."""
-    with instance_in_initialization(path, parameters) as instance:
-        instance.exit_initialization_mode()
-        u = instance.transfer(ports(path, "input"))
-        with pytest.raises(SimulationError):
-            for k, row in enumerate(inputs):
-                u.values[:] = row
-                instance.set_reals(u)
-                instance.do_step(k * h, h)
-        return [text for status, _, text in instance.messages if status >= 3]
 
 
 @pytest.mark.parametrize("parameters, scale", [({"Ds[2]": 1e6}, 1.0), ({}, 1e200)])

@@ -19,8 +19,8 @@ from orchestrator.core.errors import SimulationError
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
 
-from native_support import (described, drive, instance_in_initialization, logged_errors,
-                            own_callbacks, step_errors)
+from native_support import (described, drive, fmi2_slave, instance_in_initialization,
+                            logged_errors, saved_state_runs, step_errors)
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 #: Measured agreement of the two builds (numpy's dot and the C sum of three products
@@ -181,20 +181,14 @@ def test_the_native_state_machine_refuses_what_the_python_build_refuses(native_b
     terminate are fmi2Error (C can return it from every call); a wrong GUID gives no
     instance, which pythonfmu cannot check."""
     from fmpy.fmi1 import FMICallException
-    from fmpy.fmi2 import FMU2Slave
 
     native = native_builds["CompliantSurface"][1]
     description = fmpy.read_model_description(str(native))
-    directory = fmpy.extract(str(native), str(tmp_path / "unzipped"))
     references = {v.name: v.valueReference for v in description.modelVariables}
     errors = []
-    callbacks = own_callbacks(errors)
 
     def slave(guid):
-        fmu = FMU2Slave(guid=guid, unzipDirectory=directory, instanceName="native",
-                        modelIdentifier=description.coSimulation.modelIdentifier)
-        fmu.instantiate(callbacks=callbacks)
-        return fmu
+        return fmi2_slave(native, tmp_path / "unzipped", errors, "native", guid)
 
     def status_of(call, *arguments):
         try:
@@ -231,53 +225,12 @@ def test_a_saved_state_restores_bit_for_bit_also_serialized_into_a_new_instance(
     surface has no state of its own: what the state carries here is the time (a step from
     t = 5 ms is accepted only once it is restored) and the life-cycle mode (the second
     instance steps without initialising)."""
-    from fmpy.fmi2 import FMU2Slave
-
-    native = native_builds["CompliantSurface"][1]
-    description = fmpy.read_model_description(str(native))
-    directory = fmpy.extract(str(native), str(tmp_path / "unzipped"))
-    references = {v.name: v.valueReference for v in description.modelVariables}
-    outputs = [references[n] for n in ("f[1]", "penetration", "power", "stored_energy")]
-
-    errors = []
-    callbacks = own_callbacks(errors)
-
-    def started():
-        fmu = FMU2Slave(guid=description.guid, unzipDirectory=directory, instanceName="s",
-                        modelIdentifier=description.coSimulation.modelIdentifier)
-        fmu.instantiate(callbacks=callbacks)
-        return fmu
-
-    def run_on(fmu, start, steps):
-        rows = []
-        for k in range(start, start + steps):
-            fmu.setReal([references["x[1]"], references["v[1]"]],
-                        [1.0 + 0.001 * np.sin(0.3 * k), 0.3 * np.cos(0.3 * k)])
-            fmu.doStep(k * 1e-3, 1e-3)
-            rows.append(fmu.getReal(outputs))
-        return rows
-
-    fmu = started()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
-    run_on(fmu, 0, 5)
-    state = fmu.getFMUstate()
-    first = run_on(fmu, 5, 20)
-    fmu.setFMUstate(state)
-    assert run_on(fmu, 5, 20) == first
-    serialized = fmu.serializeFMUstate(state)
-    fmu.freeFMUstate(state)
-    fmu.terminate()
-    fmu.freeInstance()
-    other = started()
-    restored = other.deSerializeFMUstate(serialized)
-    other.setFMUstate(restored)
-    assert run_on(other, 5, 20) == first
-    other.freeFMUstate(restored)
-    other.terminate()
-    other.freeInstance()
-    assert errors == []
+    k = np.arange(25)
+    runs = saved_state_runs(native_builds["CompliantSurface"][1], tmp_path / "unzipped",
+                            {"x[1]": 1.0 + 0.001 * np.sin(0.3 * k), "v[1]": 0.3 * np.cos(0.3 * k)},
+                            ("f[1]", "penetration", "power", "stored_energy"), 1e-3, 5)
+    assert runs.restored == runs.straight and runs.other == runs.straight
+    assert runs.errors == [] and runs.straight[0] != runs.straight[-1]
 
 
 @pytest.mark.slow

@@ -9,11 +9,9 @@ from __future__ import annotations
 import ctypes
 import inspect
 import math
-import subprocess
 from pathlib import Path
 from types import SimpleNamespace
 
-import fmpy
 import numpy as np
 import pytest
 
@@ -23,8 +21,8 @@ from components.closed_chain.forward_dynamics import ConstrainedDynamics
 from components.closed_chain.mechanism import WorkspaceError
 from components.closed_chain.mechanisms import make_mechanism, parameter_defaults
 from components.closed_chain.two_rpr import TwoRPRParameters
-from native_support import (drive, instance_in_initialization, logged_errors, own_callbacks,
-                            step_errors)
+from native_support import (c_library, call, drive, logged_errors, python_repr,
+                            saved_state_runs, step_errors)
 from orchestrator.build.host_loader import compiler
 from orchestrator.core.fmu_interface import FmuInterface
 from orchestrator.core.master import Master
@@ -41,24 +39,12 @@ pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 
 @pytest.fixture(scope="module")
 def library(tmp_path_factory):
-    path = tmp_path_factory.mktemp("closed_chain") / "closed_chain.so"
-    subprocess.run([compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra",
-                    "-Werror", "-o", str(path)] + [str(NATIVE / f"{s}.c") for s in SOURCES]
-                   + ["-lm"], check=True)
-    return ctypes.CDLL(str(path))
+    return c_library(tmp_path_factory.mktemp("closed_chain") / "closed_chain.so",
+                     [NATIVE / f"{s}.c" for s in SOURCES])
 
 
 def pointer(array: np.ndarray):
     return np.ascontiguousarray(array, dtype=float).ctypes.data_as(ctypes.c_void_p)
-
-
-def call(library, name: str, arrays, size: int) -> np.ndarray:
-    """C function ``name`` on the arrays; its ``size`` outputs."""
-    out = np.zeros(size)
-    keep = [np.ascontiguousarray(a, dtype=float) for a in arrays]
-    getattr(library, name)(*[a.ctypes.data_as(ctypes.c_void_p) for a in keep],
-                           out.ctypes.data_as(ctypes.c_void_p))
-    return out
 
 
 MODELS = {  # prefix: (generated module, parameters in the generated order, joints)
@@ -91,16 +77,6 @@ def test_generated_c_is_the_generated_python_on_random_points(library, prefix):
             scale = np.maximum(1.0, np.abs(expected))
             worst = max(worst, float(np.max(np.abs(got - expected) / scale)))
     assert worst <= 1e-12, worst
-
-
-REPR = ctypes.CFUNCTYPE(None, ctypes.c_double, ctypes.c_void_p, ctypes.c_size_t)
-
-
-@REPR
-def python_repr(value, out, size):
-    """Python's repr, as the FMU's block_repr writes it."""
-    text = repr(value).encode()[:size - 1] + b"\0"
-    ctypes.memmove(out, text, len(text))
 
 
 class Native:
@@ -358,51 +334,11 @@ def test_a_saved_state_restores_the_plant_also_serialized_into_a_new_instance(na
     """A five-bar plant: save, run on, restore, rerun gives the same outputs bit for bit,
     and so does the state serialized into a second instance left at the default 2-RPR
     (the state carries the mechanism, the joints and their rates)."""
-    from fmpy.fmi2 import FMU2Slave
-
-    native = native_builds["ClosedChainPlant"][1]
-    description = fmpy.read_model_description(str(native))
-    directory = fmpy.extract(str(native), str(tmp_path / "unzipped"))
-    references = {v.name: v.valueReference for v in description.modelVariables}
-    outputs = [references[n] for n in ("theta1", "theta4_dot", "x_P", "det_A")]
-    errors = []
-    callbacks = own_callbacks(errors)
-
-    def started():
-        fmu = FMU2Slave(guid=description.guid, unzipDirectory=directory, instanceName="s",
-                        modelIdentifier=description.coSimulation.modelIdentifier)
-        fmu.instantiate(callbacks=callbacks)
-        return fmu
-
-    def run_on(fmu, start, steps):
-        rows = []
-        for k in range(start, start + steps):
-            fmu.setReal([references["T1"], references["T2"]],
-                        [-150.0 * np.cos(0.01 * k), -40.0])
-            fmu.doStep(k * 1e-3, 1e-3)
-            rows.append(fmu.getReal(outputs))
-        return rows
-
-    fmu = started()
-    fmu.setString([references["mechanism"]], ["fivebar"])
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
-    run_on(fmu, 0, 5)
-    state = fmu.getFMUstate()
-    first = run_on(fmu, 5, 20)
-    fmu.setFMUstate(state)
-    assert run_on(fmu, 5, 20) == first
-    serialized = fmu.serializeFMUstate(state)
-    fmu.freeFMUstate(state)
-    fmu.terminate()
-    fmu.freeInstance()
-    other = started()
-    restored = other.deSerializeFMUstate(serialized)
-    other.setFMUstate(restored)
-    assert run_on(other, 5, 20) == first
-    assert other.getString([references["mechanism"]]) == [b"fivebar"]
-    other.freeFMUstate(restored)
-    other.terminate()
-    other.freeInstance()
-    assert errors == [] and first[-1] != first[0]
+    k = np.arange(25)
+    runs = saved_state_runs(native_builds["ClosedChainPlant"][1], tmp_path / "unzipped",
+                            {"T1": -150.0 * np.cos(0.01 * k), "T2": np.full(25, -40.0)},
+                            ("theta1", "theta4_dot", "x_P", "det_A"), 1e-3, 5,
+                            {"mechanism": "fivebar"})
+    assert runs.restored == runs.straight and runs.other == runs.straight
+    assert runs.texts["mechanism"] == "fivebar"
+    assert runs.errors == [] and runs.straight[-1] != runs.straight[0]

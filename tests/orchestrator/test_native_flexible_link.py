@@ -7,10 +7,8 @@ import contextlib
 import ctypes
 import dataclasses
 import math
-import subprocess
 from pathlib import Path
 
-import fmpy
 import numpy as np
 import pytest
 
@@ -23,7 +21,7 @@ from orchestrator.core.fmu_interface import FmuInterface
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
 
-from native_support import logged_errors
+from native_support import c_library, fmi2_in_initialization, logged_errors, saved_state_runs
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 NATIVE_DIR = Path(__file__).resolve().parents[2] / "components" / "native"
@@ -55,12 +53,8 @@ class Link(ctypes.Structure):
 @pytest.fixture(scope="module")
 def native_link(tmp_path_factory):
     """The model files of the FMU as one library (ctypes)."""
-    library = tmp_path_factory.mktemp("flexible_link") / "flexible_link.so"
-    models = NATIVE["FlexibleLinkPlant"][1]
-    subprocess.run([compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra",
-                    "-Werror", "-D_POSIX_C_SOURCE=200809L", "-o", str(library)]
-                   + [str(NATIVE_DIR / f"{name}.c") for name in models] + ["-lm"], check=True)
-    return ctypes.CDLL(str(library))
+    return c_library(tmp_path_factory.mktemp("flexible_link") / "flexible_link.so",
+                     [NATIVE_DIR / f"{name}.c" for name in NATIVE["FlexibleLinkPlant"][1]])
 
 
 def both(native_link, **changes):
@@ -312,21 +306,11 @@ def test_the_integer_and_real_accessors_refuse_as_the_pythonfmu_build(native_bui
     """modes is an FMI Integer: set and read back as one before initialisation, fixed
     after it; each accessor refuses the other type's references; the same log lines."""
     from fmpy.fmi1 import FMICallException
-    from fmpy.fmi2 import FMU2Slave
-
-    from native_support import own_callbacks
 
     logs = []
     for k, path in enumerate(native_builds["FlexibleLinkPlant"]):
-        description = fmpy.read_model_description(str(path))
-        reference = {v.name: v.valueReference for v in description.modelVariables}
         errors = []
-        fmu = FMU2Slave(guid=description.guid, instanceName="plant",
-                        unzipDirectory=fmpy.extract(str(path), str(tmp_path / str(k))),
-                        modelIdentifier=description.coSimulation.modelIdentifier)
-        fmu.instantiate(callbacks=own_callbacks(errors), loggingOn=True)
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
+        fmu, reference = fmi2_in_initialization(path, tmp_path / str(k), errors, "plant")
         fmu.setInteger([reference["modes"]], [4])
         assert fmu.getInteger([reference["modes"]]) == [4]
         for call, arguments in [(fmu.getInteger, ([reference["EI"]],)),
@@ -346,49 +330,10 @@ def test_a_saved_state_restores_the_link_bit_for_bit(native_builds, tmp_path):
     after 300 steps: running on, restoring and rerunning gives the same outputs bit for
     bit, in a second instance from the serialized state too; and the pythonfmu build's
     outputs within 1e-12 of their largest."""
-    from fmpy.fmi2 import FMU2Slave
-
-    from native_support import own_callbacks
-
-    native = native_builds["FlexibleLinkPlant"][1]
-    description = fmpy.read_model_description(str(native))
-    directory = fmpy.extract(str(native), str(tmp_path / "unzipped"))
-    reference = {v.name: v.valueReference for v in description.modelVariables}
-    outputs = [reference[n] for n in OUTPUT_NAMES]
     torques = torque_sequence(600)
-
-    def started():
-        fmu = FMU2Slave(guid=description.guid, unzipDirectory=directory, instanceName="s",
-                        modelIdentifier=description.coSimulation.modelIdentifier)
-        fmu.instantiate(callbacks=own_callbacks([]))
-        return fmu
-
-    def run_on(fmu, start, steps):
-        rows = []
-        for k in range(start, start + steps):
-            fmu.setReal([reference["tau"]], [torques[k]])
-            fmu.doStep(k * 1e-3, 1e-3)
-            rows.append(fmu.getReal(outputs))
-        return rows
-
-    fmu = started()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.setInteger([reference["modes"]], [2])
-    fmu.exitInitializationMode()
-    before = run_on(fmu, 0, 300)
-    state = fmu.getFMUstate()
-    after = run_on(fmu, 300, 300)
-    fmu.setFMUstate(state)
-    assert run_on(fmu, 300, 300) == after
-    serialized = fmu.serializeFMUstate(state)
-    fmu.freeFMUstate(state)
-    fmu.terminate()
-    fmu.freeInstance()
-    other = started()
-    other.setFMUstate(other.deSerializeFMUstate(serialized))
-    assert run_on(other, 300, 300) == after
-    other.terminate()
-    other.freeInstance()
+    runs = saved_state_runs(native_builds["FlexibleLinkPlant"][1], tmp_path / "unzipped",
+                            {"tau": torques}, OUTPUT_NAMES, 1e-3, 300, {"modes": 2})
+    assert runs.restored == runs.straight and runs.other == runs.straight
+    assert runs.errors == []
     python, _ = run_plant(native_builds["FlexibleLinkPlant"][0], {"modes": 2}, torques)
-    assert_close(np.array(before + after), python)
+    assert_close(np.array(runs.before + runs.straight), python)

@@ -9,7 +9,6 @@ tested in test_native_passivity_force_controller.py.
 from __future__ import annotations
 
 import ctypes
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +17,8 @@ import pytest
 from components.arm import AnthropomorphicArm, Payload
 from components.force_control import PassivityForceController
 from orchestrator.build.host_loader import compiler
+
+from native_support import c_library
 
 NATIVE = Path(__file__).resolve().parents[2] / "components" / "native"
 SOURCES = [NATIVE / f"{name}.c" for name in ("force_control", "checks", "dense",
@@ -96,10 +97,7 @@ def library(tmp_path_factory):
 
 def compiled(path: Path) -> ctypes.CDLL:
     """The controller's C files compiled into the library ``path``, loaded."""
-    subprocess.run([compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra",
-                    "-Werror", "-o", str(path)] + [str(s) for s in SOURCES] + ["-lm"],
-                   check=True)
-    lib = ctypes.CDLL(str(path))
+    lib = c_library(path, SOURCES)
     lib.force_control_make.argtypes = [ctypes.POINTER(Controller)] + [ctypes.c_double] * 3 + [
         Double, ctypes.c_double, ctypes.c_int, ctypes.c_double, ctypes.c_double]
     lib.force_control_evaluate.argtypes = [ctypes.POINTER(Controller), ctypes.POINTER(Arm),

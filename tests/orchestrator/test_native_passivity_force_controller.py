@@ -7,10 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from native_support import drive, instance_in_initialization, logged_errors, restored_runs
+from native_support import drive, logged_errors, ports, restored_runs, step_errors
 from orchestrator.build.host_loader import compiler
-from orchestrator.core.errors import SimulationError
-from orchestrator.core.fmu_interface import FmuInterface
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
 from test_native_force_controller import inputs
@@ -18,10 +16,6 @@ from test_native_force_controller import inputs
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 NAME = "PassivityForceController"
 DT = 2e-3
-
-
-def ports(path, causality):
-    return [p.name for p in FmuInterface.read(path).ports.values() if p.causality == causality]
 
 
 def rows(samples=400) -> np.ndarray:
@@ -66,19 +60,6 @@ def test_bad_parameters_log_the_python_builds_messages(native_builds, values):
     assert expected and logged_errors(native, values) == expected
 
 
-def sample_errors(path, parameters: dict, u: np.ndarray, h: float) -> list:
-    """What the FMU logs with status Error in a run of ``u`` that fails."""
-    with instance_in_initialization(path, parameters) as instance:
-        instance.exit_initialization_mode()
-        inputs_ = instance.transfer(ports(path, "input"))
-        with pytest.raises(SimulationError):
-            for k, row in enumerate(u):
-                inputs_.values[:] = row
-                instance.set_reals(inputs_)
-                instance.do_step(k * h, h)
-        return [text for status, _, text in instance.messages if status >= 3]
-
-
 def failing(column: str, value: float) -> np.ndarray:
     u = rows(20)
     u[5:, column] = value
@@ -100,8 +81,8 @@ def test_failed_samples_log_the_python_builds_messages(native_builds, parameters
     number they print differs, 3.2e16 against 4.9e16: sigma_min is rounding there, and
     the two SVD algorithms round differently.)"""
     python, native = native_builds[NAME]
-    expected = sample_errors(python, parameters, u, h)
-    assert expected and sample_errors(native, parameters, u, h) == expected
+    expected = step_errors(python, parameters, u, h)
+    assert expected and step_errors(native, parameters, u, h) == expected
 
 
 def test_force_case1a_with_the_native_arm_and_controller_is_the_python_run(native_builds):

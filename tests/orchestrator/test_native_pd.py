@@ -8,11 +8,10 @@ import pytest
 
 from orchestrator.build.host_loader import compiler
 from orchestrator.core.errors import SimulationError
-from orchestrator.core.fmu_interface import FmuInterface
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
 
-from native_support import drive, instance_in_initialization, logged_errors
+from native_support import drive, instance_in_initialization, logged_errors, ports
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 #: The issue's bound, aimed at. Measured: 0 (bit for bit) everywhere below: the C
@@ -23,8 +22,7 @@ NAN, INF = float("nan"), float("inf")
 
 def outputs_by_name(path, rows: np.ndarray) -> dict:
     """The columns of :func:`drive`'s result by output name."""
-    names = [p.name for p in FmuInterface.read(path).ports.values() if p.causality == "output"]
-    return dict(zip(names, rows.T))
+    return dict(zip(ports(path, "output"), rows.T))
 
 
 def rich_inputs(seed: int) -> np.ndarray:

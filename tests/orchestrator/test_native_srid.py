@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import ctypes
 import math
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +14,7 @@ import pytest
 
 from components.closed_chain.mechanisms import make_mechanism
 from components.closed_chain.trajectory_design import design_consistent_trajectory
-from native_support import drive, logged_errors, step_errors
+from native_support import c_library, drive, logged_errors, step_errors
 from orchestrator.build.host_loader import compiler
 from orchestrator.core.errors import SimulationError
 from orchestrator.core.fmu_interface import FmuInterface
@@ -33,11 +32,8 @@ RUNTIME = Path(__file__).resolve().parents[2] / "fmus" / "native"
 def library(tmp_path_factory):
     """singular_values.c (the condition number) and fmus/native/block.c (block_array_str),
     for ctypes."""
-    path = tmp_path_factory.mktemp("srid") / "srid.so"
-    subprocess.run([compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra",
-                    "-Werror", "-o", str(path), str(NATIVE / "singular_values.c"),
-                    str(RUNTIME / "block.c"), "-lm"], check=True)
-    library = ctypes.CDLL(str(path))
+    library = c_library(tmp_path_factory.mktemp("srid") / "srid.so",
+                        [NATIVE / "singular_values.c", RUNTIME / "block.c"])
     library.condition_number.restype = ctypes.c_double
     return library
 

@@ -10,7 +10,6 @@ import ctypes
 import zipfile
 from typing import Optional
 
-import fmpy
 import numpy as np
 import pytest
 
@@ -20,7 +19,8 @@ from orchestrator.core.fmu_interface import FmuInterface
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
 
-from native_support import drive, instance_in_initialization, logged_errors, own_callbacks
+from native_support import (drive, fmi2_in_initialization, instance_in_initialization,
+                            logged_errors, saved_state_runs)
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 #: The tolerance the tests hold the builds to; measured: equal bit for bit (the same
@@ -263,19 +263,10 @@ def test_the_profile_integer_reads_and_refuses_as_in_the_pythonfmu_build(native_
     """The Integer parameter: set and read back in initialisation; refused when fixed, and
     the value references of Reals refused (an output read, a parameter set), with the
     Python build's messages."""
-    from fmpy.fmi2 import FMU2Slave
-
     seen = []
     for k, path in enumerate(native_builds["LineTrajectory"]):
-        description = fmpy.read_model_description(str(path))
-        references = {v.name: v.valueReference for v in description.modelVariables}
         messages = []
-        fmu = FMU2Slave(guid=description.guid, instanceName="line",
-                        unzipDirectory=fmpy.extract(str(path), str(tmp_path / str(k))),
-                        modelIdentifier=description.coSimulation.modelIdentifier)
-        fmu.instantiate(callbacks=own_callbacks(messages), loggingOn=True)
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
+        fmu, references = fmi2_in_initialization(path, tmp_path / str(k), messages, "line")
         fmu.setInteger([references["profile"]], [POLYNOMIAL])
         read = fmu.getInteger([references["profile"]])
         fmu.exitInitializationMode()
@@ -316,54 +307,12 @@ def energies_around_a_saved_state(path, parameters: dict, feedback: list, folder
     """The energy over 60 steps of 10 ms after a state saved at 0.3 s: run on, restored and
     run again, serialized into a new instance and run again (each the same, bit for bit,
     with nothing logged)."""
-    from fmpy.fmi2 import FMU2Slave
-
-    description = fmpy.read_model_description(str(path))
-    references = {v.name: v.valueReference for v in description.modelVariables}
-    directory = fmpy.extract(str(path), str(folder))
-    messages = []
-
-    def instance():
-        fmu = FMU2Slave(guid=description.guid, unzipDirectory=directory, instanceName="s",
-                        modelIdentifier=description.coSimulation.modelIdentifier)
-        fmu.instantiate(callbacks=own_callbacks(messages), loggingOn=True)
-        return fmu
-
-    def run_on(fmu, start, steps):
-        energy = []
-        for n in range(start, start + steps):
-            fmu.setReal([references[f] for f in feedback],
-                        [np.sin(0.1 * n + j) for j in range(len(feedback))])
-            fmu.doStep(n * 1e-2, 1e-2)
-            energy.append(fmu.getReal([references["virtual_energy"]])[0])
-        return energy
-
-    reals = {n: v for n, v in parameters.items() if n != "profile"}
-    fmu = instance()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.setReal([references[n] for n in reals], list(reals.values()))
-    if "profile" in parameters:
-        fmu.setInteger([references["profile"]], [parameters["profile"]])
-    fmu.exitInitializationMode()
-    run_on(fmu, 0, 30)
-    state = fmu.getFMUstate()
-    first = run_on(fmu, 30, 60)
-    fmu.setFMUstate(state)
-    assert run_on(fmu, 30, 60) == first
-    serialized = fmu.serializeFMUstate(state)
-    fmu.freeFMUstate(state)
-    fmu.terminate()
-    fmu.freeInstance()
-    other = instance()
-    restored = other.deSerializeFMUstate(serialized)
-    other.setFMUstate(restored)
-    assert run_on(other, 30, 60) == first
-    other.freeFMUstate(restored)
-    other.terminate()
-    other.freeInstance()
-    assert messages == []
-    return first
+    n = np.arange(90)
+    runs = saved_state_runs(path, folder, {f: np.sin(0.1 * n + j) for j, f in enumerate(feedback)},
+                            ["virtual_energy"], 1e-2, 30, parameters)
+    assert runs.restored == runs.straight and runs.other == runs.straight
+    assert runs.errors == []
+    return [row[0] for row in runs.straight]
 
 
 @pytest.mark.parametrize("name, parameters, feedback", [

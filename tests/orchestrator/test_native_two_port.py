@@ -14,7 +14,7 @@ from orchestrator.core.errors import SimulationError
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
 
-from native_support import drive, instance_in_initialization, logged_errors, own_callbacks
+from native_support import drive, logged_errors, own_callbacks, step_errors
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 #: The two builds evaluate the same operations in the same order: measured bit for bit
@@ -88,20 +88,6 @@ def test_bad_parameters_get_the_pythonfmu_builds_message(native_builds, values):
     assert python and native == python
 
 
-def errors_of_a_run(path, parameters: dict, rows: np.ndarray, step: float) -> list:
-    """The errors logged while driving ``rows`` of inputs with steps of ``step`` (the run
-    stops at the first failing call)."""
-    with instance_in_initialization(path, parameters) as instance:
-        instance.exit_initialization_mode()
-        u = instance.transfer(["v_left", "v_right", "f_left_in", "f_right_in"])
-        with pytest.raises(SimulationError):
-            for k, row in enumerate(rows):
-                u.values[:] = row
-                instance.set_reals(u)
-                instance.do_step(k * step, step)
-        return [text for status, _, text in instance.messages if status >= 3]
-
-
 BAD_RUNS = [({}, [[0.1, 0.2, 0.3, 0.4], [0.1, float("nan"), 0.3, 0.4]], 1e-3),
             ({}, [[0.1, 0.2, -float("inf"), 0.4]], 1e-3),
             ({"E0": 2.0}, [[1e200, 0.2, 1e200, 0.4]], 1e-3),  # the observer overflows
@@ -112,7 +98,7 @@ BAD_RUNS = [({}, [[0.1, 0.2, 0.3, 0.4], [0.1, float("nan"), 0.3, 0.4]], 1e-3),
 @pytest.mark.parametrize("parameters, rows, step", BAD_RUNS)
 def test_bad_inputs_and_steps_get_the_pythonfmu_builds_message(native_builds, parameters,
                                                                rows, step):
-    python, native = (errors_of_a_run(path, parameters, np.array(rows), step)
+    python, native = (step_errors(path, parameters, np.array(rows), step)
                       for path in native_builds[NAME])
     assert python and native == python
 
