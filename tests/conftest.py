@@ -25,13 +25,15 @@ def copy_build(path: Path, folder: Path) -> None:
         shutil.copy2(path.with_name(path.name + suffix), folder)
 
 
-def seed_builds(fmus: Path) -> None:
-    """Copy into the FMU folder ``fmus`` (laid out as ``default_fmu_dir``: ``fmi3/`` and
-    the ``native/`` subfolders) the builds of the checkout that are current: the pythonfmu
-    builds by their source hash, the native builds of those by theirs (their C sources,
-    the pythonfmu build's model description and the compiler)."""
+def seed_builds(fmus: Path, seeds: Path) -> None:
+    """Copy into the FMU folder ``fmus`` the builds of the FMU folder ``seeds`` that are
+    current (both laid out as ``default_fmu_dir``: the FMI 2.0 builds, ``fmi3/``, and the
+    ``native/`` subfolder of each): the pythonfmu builds by their source hash, the native
+    builds of those by theirs (their C sources, the pythonfmu build's model description
+    and the compiler)."""
     for version in FMI_VERSIONS:
-        seed, target = default_fmu_dir(version), fmus / ("fmi3" if version == 3 else "")
+        subfolder = "fmi3" if version == 3 else ""
+        seed, target = seeds / subfolder, fmus / subfolder
         target.mkdir(parents=True, exist_ok=True)
         for identifier in identifiers():
             if not is_current(identifier, seed, version):
@@ -53,7 +55,7 @@ def private_folders(tmp_path_factory):
     base = tmp_path_factory.mktemp("private")
     temp, fmus = base / "tmp", base / "fmus"
     temp.mkdir()
-    seed_builds(fmus)
+    seed_builds(fmus, default_fmu_dir(2))
     saved = {name: os.environ.get(name) for name in ("TMPDIR", "MCOSIM_FMU_DIR")}
     saved_tempdir = tempfile.tempdir
     os.environ.update(TMPDIR=str(temp), MCOSIM_FMU_DIR=str(fmus))
@@ -71,6 +73,12 @@ def private_folders(tmp_path_factory):
 def built_fmus():
     """The package's FMUs, built on demand into the default folder."""
     return ensure_fmus()
+
+
+@pytest.fixture(scope="session")
+def seed_fmus():
+    """:func:`seed_builds`, the seeding of :func:`private_folders`."""
+    return seed_builds
 
 
 @pytest.fixture(scope="session")

@@ -4,6 +4,7 @@ the same results within 1e-12, the same messages for bad parameters, the state m
 saved state and a host with no environment at all."""
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -14,7 +15,7 @@ import pytest
 from fmpy.model_description import read_build_description
 
 from orchestrator.build.host_loader import compiler
-from orchestrator.build.native_build import GENERATION_TOOL, NATIVE, PLATFORMS
+from orchestrator.build.native_build import GENERATION_TOOL, NATIVE, PLATFORMS, ensure_native
 from orchestrator.core.errors import SimulationError
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
@@ -231,6 +232,29 @@ def test_a_saved_state_restores_bit_for_bit_also_serialized_into_a_new_instance(
                             ("f[1]", "penetration", "power", "stored_energy"), 1e-3, 5)
     assert runs.restored == runs.straight and runs.other == runs.straight
     assert runs.errors == [] and runs.straight[0] != runs.straight[-1]
+
+
+def test_the_tests_copy_the_current_native_builds_and_only_those(native_builds,
+                                                                  native_builds3, seed_fmus,
+                                                                  tmp_path):
+    """What the tests' private FMU folders are seeded with (tests/conftest.py): every
+    native build whose stamp is its source hash, which then counts as current there (none
+    is rebuilt); one whose stamp is not (an older runtime, say) is left out."""
+    seeds, target = tmp_path / "seeds", tmp_path / "fmus"
+    shutil.copytree(native_builds["CompliantSurface"][0].parent, seeds)
+    stale = seeds / "fmi3" / "native" / "SineTrajectory.fmu.source-hash"
+    stale.write_text("0" * 64 + "\n")
+    seed_fmus(target, seeds)
+    for version, builds in ((2, native_builds), (3, native_builds3)):
+        folder = target / ("fmi3" if version == 3 else "") / "native"
+        copied = {name for name in NATIVE if (folder / f"{name}.fmu").is_file()}
+        assert copied == set(NATIVE) - ({"SineTrajectory"} if version == 3 else set())
+        built = []
+        ensure_native(sorted(copied), out=folder, python_dir=folder.parent,
+                      fmi_version=version, report=lambda name, new: built.append(new))
+        assert built == [False] * len(copied)
+        for name in copied:
+            assert (folder / f"{name}.fmu").read_bytes() == builds[name][1].read_bytes()
 
 
 @pytest.mark.slow
