@@ -108,19 +108,12 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     return status(instance_set(core(c), "fmi2SetReal", "real", REAL, vr, n, value));
 }
 
-/* Integers one by one (kept as doubles, exactly; integer parameters are few). */
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                           fmi2Integer value[]) {
-    for (size_t k = 0; k < n; k++) {
-        double number = 0.0;
-        int result = instance_get(core(c), "fmi2GetInteger", "Integer", INTEGER, vr + k, 1,
-                                  &number);
-        value[k] = (fmi2Integer)number;
-        if (result != 0) return fmi2Error;
-    }
-    return fmi2OK;
+    return status(instance_get_integers(core(c), "fmi2GetInteger", "Integer", vr, n, value));
 }
 
+/* Integers one by one (kept as doubles, exactly; integer parameters are few). */
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                           const fmi2Integer value[]) {
     for (size_t k = 0; k < n; k++) {

@@ -150,21 +150,14 @@ fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t 
     return status(instance_set(core(c), "fmi3SetFloat64", "real", REAL, vr, n, values));
 }
 
-/* Int32 one by one (kept as doubles, exactly; integer parameters are few). */
 fmi3Status fmi3GetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
                         fmi3Int32 values[], size_t n_values) {
     if (n_values != n) return refuse(c, "fmi3GetInt32", "nValues is not nValueReferences "
                                      "(this FMU has no arrays)");
-    for (size_t k = 0; k < n; k++) {
-        double number = 0.0;
-        int result = instance_get(core(c), "fmi3GetInt32", "Int32", INTEGER, vr + k, 1,
-                                  &number);
-        values[k] = (fmi3Int32)number;
-        if (result != 0) return fmi3Error;
-    }
-    return fmi3OK;
+    return status(instance_get_integers(core(c), "fmi3GetInt32", "Int32", vr, n, values));
 }
 
+/* Int32 one by one (kept as doubles, exactly; integer parameters are few). */
 fmi3Status fmi3SetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
                         const fmi3Int32 values[], size_t n_values) {
     if (n_values != n) return refuse(c, "fmi3SetInt32", "nValues is not nValueReferences "

@@ -242,8 +242,32 @@ static int position(unsigned int reference, enum Kind kind) {
     return -1;
 }
 
+/* The references of no variable of a get, listed as Python lists them ("1, 2"). */
+typedef struct {
+    char listing[1024];
+    size_t count;
+} Unknown;
+
+static void note_unknown(Unknown *unknown, unsigned int reference) {
+    size_t used = strlen(unknown->listing);
+    snprintf(unknown->listing + used, sizeof unknown->listing - used, "%s%u",
+             unknown->count++ ? ", " : "", reference);
+}
+
+/* A get that met references of no variable (fmus/block.py, _get_values): every other
+ * value read, these read as 0 (or ""), and one refusal naming them all. */
+static int refuse_unknown(Instance *instance, const char *call, const char *noun,
+                          const Unknown *unknown) {
+    char reason[1200];
+    if (unknown->count == 0) return 0;
+    snprintf(reason, sizeof reason, "value reference(s) [%s] are not %s variables of this "
+             "FMU", unknown->listing, noun);
+    return instance_refuse(instance, call, reason);
+}
+
 int instance_get(Instance *instance, const char *call, const char *noun, enum Kind kind,
                  const unsigned int references[], size_t n, double values[]) {
+    Unknown unknown = {"", 0};
     if (kind == REAL && instance->stale && instance->mode != INSTANTIATED &&
             instance->error[0] == '\0' && refresh(instance) != 0)
         return hook_failed(instance, call);
@@ -253,16 +277,20 @@ int instance_get(Instance *instance, const char *call, const char *noun, enum Ki
             continue;
         }
         int i = position(references[k], kind);
-        if (i < 0) {
-            char reason[128];
-            snprintf(reason, sizeof reason, "value reference(s) [%u] are not %s variables of "
-                     "this FMU", references[k], noun);
-            values[k] = 0.0;
-            return instance_refuse(instance, call, reason);
-        }
-        values[k] = instance->block.values[i];
+        if (i < 0) note_unknown(&unknown, references[k]);
+        values[k] = i < 0 ? 0.0 : instance->block.values[i];
     }
-    return 0;
+    return refuse_unknown(instance, call, noun, &unknown);
+}
+
+int instance_get_integers(Instance *instance, const char *call, const char *noun,
+                          const unsigned int references[], size_t n, int values[]) {
+    double *numbers = malloc((n ? n : 1) * sizeof *numbers);
+    if (numbers == NULL) return instance_refuse(instance, call, "out of memory");
+    int result = instance_get(instance, call, noun, INTEGER, references, n, numbers);
+    for (size_t k = 0; k < n; k++) values[k] = (int)numbers[k];
+    free(numbers);
+    return result;
 }
 
 /* The position of the settable variable of ``kind`` with value reference ``reference``,
@@ -304,18 +332,13 @@ int instance_set(Instance *instance, const char *call, const char *noun, enum Ki
 
 int instance_get_texts(Instance *instance, const char *call, const unsigned int references[],
                        size_t n, const char *values[]) {
+    Unknown unknown = {"", 0};
     for (size_t k = 0; k < n; k++) {
         int i = position(references[k], STRING);
-        if (i < 0) {
-            char reason[128];
-            snprintf(reason, sizeof reason, "value reference(s) [%u] are not String variables "
-                     "of this FMU", references[k]);
-            values[k] = "";
-            return instance_refuse(instance, call, reason);
-        }
-        values[k] = instance->block.texts + (size_t)i * BLOCK_TEXT_SIZE;
+        if (i < 0) note_unknown(&unknown, references[k]);
+        values[k] = i < 0 ? "" : instance->block.texts + (size_t)i * BLOCK_TEXT_SIZE;
     }
-    return 0;
+    return refuse_unknown(instance, call, "String", &unknown);
 }
 
 int instance_set_texts(Instance *instance, const char *call, const unsigned int references[],

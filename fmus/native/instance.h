@@ -61,14 +61,18 @@ int instance_exit_initialization(Instance *instance, const char *call);
 int instance_terminate(Instance *instance, const char *call);
 
 /* The variables of ``kind`` (REAL or INTEGER) ``references`` into ``values`` (real
- * outputs brought up to date first); an unknown reference is refused naming it and the
- * FMI type ``noun``. */
+ * outputs brought up to date first); references of no such variable read 0 and are
+ * refused, all named in one message with the FMI type ``noun``. */
 int instance_get(Instance *instance, const char *call, const char *noun, enum Kind kind,
                  const unsigned int references[], size_t n, double values[]);
+/* instance_get of INTEGER variables into C ints (fmi2Integer, fmi3Int32). */
+int instance_get_integers(Instance *instance, const char *call, const char *noun,
+                          const unsigned int references[], size_t n, int values[]);
 /* Sets parameters (before initialisation ends) and inputs of ``kind``. */
 int instance_set(Instance *instance, const char *call, const char *noun, enum Kind kind,
                  const unsigned int references[], size_t n, const double values[]);
-/* The texts of string variables (valid until the next set), and their set. */
+/* The texts of string variables (valid until the next set; "" for a reference of none,
+ * refused as in instance_get), and their set. */
 int instance_get_texts(Instance *instance, const char *call, const unsigned int references[],
                        size_t n, const char *values[]);
 int instance_set_texts(Instance *instance, const char *call, const unsigned int references[],

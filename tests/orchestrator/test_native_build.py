@@ -20,8 +20,9 @@ from orchestrator.core.errors import SimulationError
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
 
-from native_support import (described, drive, fmi2_slave, instance_in_initialization,
-                            logged_errors, saved_state_runs, step_errors)
+from native_support import (described, drive, fmi2_in_initialization, fmi2_slave,
+                            instance_in_initialization, logged_errors, saved_state_runs,
+                            step_errors)
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 #: Measured agreement of the two builds (numpy's dot and the C sum of three products
@@ -148,6 +149,35 @@ def test_after_a_failure_the_calls_are_refused_in_the_pythonfmu_builds_words(
         f"instance: refused {fmi}ExitInitializationMode after an earlier error ({first})",
         f"instance: refused {fmi}DoStep at t = 0 s after an earlier error ({first})"]
     assert native == python
+
+
+@pytest.mark.parametrize("name, kind, variable", [
+    ("CompliantSurface", "Real", "k"), ("LineTrajectory", "Integer", "profile"),
+    ("ClosedChainPlant", "String", "mechanism")])
+def test_a_get_with_unknown_references_reads_the_rest_as_the_pythonfmu_build(
+        native_builds, tmp_path, name, kind, variable):
+    """A get of a variable between two value references of no variable of its type: the
+    variable read, the others 0 (""), and one refusal naming both, as the Python build
+    (which returns OK; the native build Error)."""
+    import ctypes
+
+    element = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "String": ctypes.c_char_p}
+    seen = []
+    for k, path in enumerate(native_builds[name]):
+        messages = []
+        fmu, references = fmi2_in_initialization(path, tmp_path / str(k), messages)
+        wanted = (ctypes.c_uint * 3)(99_998, references[variable], 99_999)
+        values = (element[kind] * 3)()
+        status = getattr(fmu.dll, f"fmi2Get{kind}")(ctypes.c_void_p(fmu.component), wanted,
+                                                     ctypes.c_size_t(3), values)
+        seen.append((status, list(values), messages))  # before the free: the texts
+        fmu.freeInstance()
+    (python_status, python, logged), (native_status, native, native_logged) = seen
+    assert (python_status, native_status) == (0, 3)
+    assert native == python and python[0] in (0, 0.0, b"") and python[1] not in (0, b"")
+    assert native_logged == logged == [
+        f"instance: fmi2Get{kind}: value reference(s) [99998, 99999] are not "
+        f"{'real' if kind == 'Real' else kind} variables of this FMU"]
 
 
 def test_a_host_with_no_environment_runs_it(native_builds, tmp_path):
