@@ -199,7 +199,7 @@ class SavedStateRuns(NamedTuple):
     straight: list  #: the steps after it, straight on
     restored: list  #: the same steps again after restoring the state
     other: list     #: the same steps in a second instance from the state serialized
-    errors: list    #: what the two instances logged with status Error
+    errors: list    #: every message the two instances logged
     texts: dict     #: the String variables of the second instance after its run
 
 
