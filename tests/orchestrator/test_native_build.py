@@ -4,6 +4,7 @@ the same results within 1e-12, the same messages for bad parameters, the state m
 saved state and a host with no environment at all."""
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -14,11 +15,14 @@ import pytest
 from fmpy.model_description import read_build_description
 
 from orchestrator.build.host_loader import compiler
-from orchestrator.build.native_build import GENERATION_TOOL, NATIVE, PLATFORMS
+from orchestrator.build.native_build import GENERATION_TOOL, NATIVE, PLATFORMS, ensure_native
+from orchestrator.core.errors import SimulationError
 from orchestrator.core.master import Master
 from orchestrator.scenarios import get
 
-from native_support import described, drive, logged_errors, own_callbacks, step_errors
+from native_support import (described, drive, fmi2_in_initialization, fmi2_slave,
+                            instance_in_initialization, logged_errors, saved_state_runs,
+                            step_errors)
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 #: Measured agreement of the two builds (numpy's dot and the C sum of three products
@@ -102,6 +106,80 @@ def test_a_non_finite_input_gets_the_pythonfmu_builds_message(native_builds, row
     assert "is not finite" in python[0] and native == python
 
 
+#: Failures in initialisation mode: a parameter out of range, found by the first get (the
+#: model runs there), and a refused call, a set of a value reference of no variable.
+FAILURES = {"bad parameter": lambda instance: instance.get_reals(instance.transfer(["f[1]"])),
+            "unknown reference": lambda instance: getattr(
+                instance._fmu, "setReal" if instance.FMI == "fmi2" else "setFloat64")(
+                [99_999], [1.0])}
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("failure", list(FAILURES))
+def test_after_a_failure_the_calls_are_refused_in_the_pythonfmu_builds_words(
+        native_builds, native_builds3, version, failure):
+    """After a failed call in initialisation mode, ExitInitializationMode and a step are
+    refused "after an earlier error", naming it: the Python build's messages word for word
+    (each build returning its own status: the native build Error, the Python build OK
+    from the get and the set, and each a refused step)."""
+    from fmpy.fmi1 import FMICallException
+
+    def messages(path):
+        with instance_in_initialization(path, {"k": -1.0} if failure == "bad parameter"
+                                        else {}) as instance:
+            try:
+                FAILURES[failure](instance)
+            except (SimulationError, FMICallException):
+                pass  # the native build returns Error, the Python build's set OK
+            for call in (instance.exit_initialization_mode,
+                         lambda: instance.do_step(0.0, 1e-3)):
+                with pytest.raises(SimulationError):
+                    call()
+            return [text for status, _, text in instance.messages if status >= 3]
+
+    python, native = (messages(path) for path in
+                      (native_builds if version == 2 else native_builds3)["CompliantSurface"])
+    fmi = f"fmi{version}"
+    first = python[0][len("instance: "):]
+    assert first.startswith(f"{fmi}GetReal: parameter k = -1.0 is out of range"
+                            if version == 2 else f"{fmi}GetFloat64: parameter k = -1.0")\
+        if failure == "bad parameter" else first.startswith(f"{fmi}Set")
+    assert python == [
+        f"instance: {first}",
+        f"instance: refused {fmi}ExitInitializationMode after an earlier error ({first})",
+        f"instance: refused {fmi}DoStep at t = 0 s after an earlier error ({first})"]
+    assert native == python
+
+
+@pytest.mark.parametrize("name, kind, variable", [
+    ("CompliantSurface", "Real", "k"), ("LineTrajectory", "Integer", "profile"),
+    ("ClosedChainPlant", "String", "mechanism")])
+def test_a_get_with_unknown_references_reads_the_rest_as_the_pythonfmu_build(
+        native_builds, tmp_path, name, kind, variable):
+    """A get of a variable between two value references of no variable of its type: the
+    variable read, the others 0 (""), and one refusal naming both, as the Python build
+    (which returns OK; the native build Error)."""
+    import ctypes
+
+    element = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "String": ctypes.c_char_p}
+    seen = []
+    for k, path in enumerate(native_builds[name]):
+        messages = []
+        fmu, references = fmi2_in_initialization(path, tmp_path / str(k), messages)
+        wanted = (ctypes.c_uint * 3)(99_998, references[variable], 99_999)
+        values = (element[kind] * 3)()
+        status = getattr(fmu.dll, f"fmi2Get{kind}")(ctypes.c_void_p(fmu.component), wanted,
+                                                     ctypes.c_size_t(3), values)
+        seen.append((status, list(values), messages))  # before the free: the texts
+        fmu.freeInstance()
+    (python_status, python, logged), (native_status, native, native_logged) = seen
+    assert (python_status, native_status) == (0, 3)
+    assert native == python and python[0] in (0, 0.0, b"") and python[1] not in (0, b"")
+    assert native_logged == logged == [
+        f"instance: fmi2Get{kind}: value reference(s) [99998, 99999] are not "
+        f"{'real' if kind == 'Real' else kind} variables of this FMU"]
+
+
 def test_a_host_with_no_environment_runs_it(native_builds, tmp_path):
     """fmpy in a Python started with an empty environment, in isolated mode: no
     LD_PRELOAD, no PYTHONPATH, no libpython for the FMU to find."""
@@ -134,20 +212,14 @@ def test_the_native_state_machine_refuses_what_the_python_build_refuses(native_b
     terminate are fmi2Error (C can return it from every call); a wrong GUID gives no
     instance, which pythonfmu cannot check."""
     from fmpy.fmi1 import FMICallException
-    from fmpy.fmi2 import FMU2Slave
 
     native = native_builds["CompliantSurface"][1]
     description = fmpy.read_model_description(str(native))
-    directory = fmpy.extract(str(native), str(tmp_path / "unzipped"))
     references = {v.name: v.valueReference for v in description.modelVariables}
     errors = []
-    callbacks = own_callbacks(errors)
 
     def slave(guid):
-        fmu = FMU2Slave(guid=guid, unzipDirectory=directory, instanceName="native",
-                        modelIdentifier=description.coSimulation.modelIdentifier)
-        fmu.instantiate(callbacks=callbacks)
-        return fmu
+        return fmi2_slave(native, tmp_path / "unzipped", errors, "native", guid)
 
     def status_of(call, *arguments):
         try:
@@ -184,53 +256,35 @@ def test_a_saved_state_restores_bit_for_bit_also_serialized_into_a_new_instance(
     surface has no state of its own: what the state carries here is the time (a step from
     t = 5 ms is accepted only once it is restored) and the life-cycle mode (the second
     instance steps without initialising)."""
-    from fmpy.fmi2 import FMU2Slave
+    k = np.arange(25)
+    runs = saved_state_runs(native_builds["CompliantSurface"][1], tmp_path / "unzipped",
+                            {"x[1]": 1.0 + 0.001 * np.sin(0.3 * k), "v[1]": 0.3 * np.cos(0.3 * k)},
+                            ("f[1]", "penetration", "power", "stored_energy"), 1e-3, 5)
+    assert runs.restored == runs.straight and runs.other == runs.straight
+    assert runs.errors == [] and runs.straight[0] != runs.straight[-1]
 
-    native = native_builds["CompliantSurface"][1]
-    description = fmpy.read_model_description(str(native))
-    directory = fmpy.extract(str(native), str(tmp_path / "unzipped"))
-    references = {v.name: v.valueReference for v in description.modelVariables}
-    outputs = [references[n] for n in ("f[1]", "penetration", "power", "stored_energy")]
 
-    errors = []
-    callbacks = own_callbacks(errors)
-
-    def started():
-        fmu = FMU2Slave(guid=description.guid, unzipDirectory=directory, instanceName="s",
-                        modelIdentifier=description.coSimulation.modelIdentifier)
-        fmu.instantiate(callbacks=callbacks)
-        return fmu
-
-    def run_on(fmu, start, steps):
-        rows = []
-        for k in range(start, start + steps):
-            fmu.setReal([references["x[1]"], references["v[1]"]],
-                        [1.0 + 0.001 * np.sin(0.3 * k), 0.3 * np.cos(0.3 * k)])
-            fmu.doStep(k * 1e-3, 1e-3)
-            rows.append(fmu.getReal(outputs))
-        return rows
-
-    fmu = started()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
-    run_on(fmu, 0, 5)
-    state = fmu.getFMUstate()
-    first = run_on(fmu, 5, 20)
-    fmu.setFMUstate(state)
-    assert run_on(fmu, 5, 20) == first
-    serialized = fmu.serializeFMUstate(state)
-    fmu.freeFMUstate(state)
-    fmu.terminate()
-    fmu.freeInstance()
-    other = started()
-    restored = other.deSerializeFMUstate(serialized)
-    other.setFMUstate(restored)
-    assert run_on(other, 5, 20) == first
-    other.freeFMUstate(restored)
-    other.terminate()
-    other.freeInstance()
-    assert errors == []
+def test_the_tests_copy_the_current_native_builds_and_only_those(native_builds,
+                                                                  native_builds3, seed_fmus,
+                                                                  tmp_path):
+    """What the tests' private FMU folders are seeded with (tests/conftest.py): every
+    native build whose stamp is its source hash, which then counts as current there (none
+    is rebuilt); one whose stamp is not (an older runtime, say) is left out."""
+    seeds, target = tmp_path / "seeds", tmp_path / "fmus"
+    shutil.copytree(native_builds["CompliantSurface"][0].parent, seeds)
+    stale = seeds / "fmi3" / "native" / "SineTrajectory.fmu.source-hash"
+    stale.write_text("0" * 64 + "\n")
+    seed_fmus(target, seeds)
+    for version, builds in ((2, native_builds), (3, native_builds3)):
+        folder = target / ("fmi3" if version == 3 else "") / "native"
+        copied = {name for name in NATIVE if (folder / f"{name}.fmu").is_file()}
+        assert copied == set(NATIVE) - ({"SineTrajectory"} if version == 3 else set())
+        built = []
+        ensure_native(sorted(copied), out=folder, python_dir=folder.parent,
+                      fmi_version=version, report=lambda name, new: built.append(new))
+        assert built == [False] * len(copied)
+        for name in copied:
+            assert (folder / f"{name}.fmu").read_bytes() == builds[name][1].read_bytes()
 
 
 @pytest.mark.slow
