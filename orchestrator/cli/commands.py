@@ -172,7 +172,8 @@ def _run(system, out, scenario, args) -> int:
         summary = execute(system, out, scenario.summarize if scenario else None,
                           scenario.plot if scenario else None, progress=not quiet,
                           record_every=args.record_every, energy_audit=args.energy_audit,
-                          coupling_pc=args.coupling_pc)
+                          coupling_pc=args.coupling_pc,
+                          isolate=() if args.isolate is None else (args.isolate or True))
     except Interrupted as stop:
         when = "" if stop.time is None else f" at t = {stop.time:.9g} s"
         print(f"mcosim: run interrupted by {stop.signal_name}{when}", file=sys.stderr)

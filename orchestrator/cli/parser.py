@@ -76,9 +76,14 @@ def _add_run_options(parser, with_out=True) -> None:
                             help="a passivity observer and controller at every bond "
                                  "(implies --energy-audit)")
         parser.add_argument("--record-every", type=count, metavar="N",
-                            help="stream every N-th step's row (N >= 1) and the last "
-                                 "step's to results.csv in chunks during the run (flat "
-                                 "memory for long runs)")
+                            help="record every N-th step's row (N >= 1) and the last "
+                                 "step's (default: every step); rows are streamed to "
+                                 "results.csv during the run")
+        parser.add_argument("--isolate", nargs="*", metavar="NAME",
+                            help="run these components' FMUs (with no NAME: all) in "
+                                 "processes of their own: a crash, exit or hang becomes "
+                                 "a named failure with every row kept (each FMI call "
+                                 "then costs a round trip between processes)")
 
 
 def _add_build(parser) -> None:

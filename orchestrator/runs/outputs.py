@@ -9,7 +9,7 @@ previous run's files, and ``summary.json`` written as strict JSON, atomically.
   into the folder is refused, naming the first; a lock whose process no longer runs
   (on this host) is stale and taken over.
 * :func:`clear_previous` removes what the previous run wrote (``results.csv``,
-  ``summary.json`` and the plots its summary lists), so that a failed or killed rerun
+  ``summary.json``, ``fmu.log`` and the plots its summary lists), so that a failed or killed rerun
   never leaves the previous run's files beside its own.
 * :func:`write_summary` writes ``summary.json`` through a temporary file and a rename:
   a reader sees the old or the new summary, never half of one. Strict JSON: a NaN or an
@@ -33,6 +33,7 @@ from ..core.errors import ConfigurationError
 LOCK_NAME = ".mcosim.lock"
 SUMMARY_NAME = "summary.json"
 RESULTS_NAME = "results.csv"
+FMU_LOG_NAME = "fmu.log"
 
 
 def output_folder(out) -> Path:
@@ -112,15 +113,15 @@ class OutputLock:
 
 
 def clear_previous(folder: Path) -> None:
-    """Remove the files of the run before: ``results.csv``, ``summary.json`` and the plots
-    its summary lists (plain ``.png`` names in the folder only)."""
+    """Remove the files of the run before: ``results.csv``, ``summary.json``, ``fmu.log``
+    and the plots its summary lists (plain ``.png`` names in the folder only)."""
     folder = Path(folder)
     try:
         previous = json.loads((folder / SUMMARY_NAME).read_text())
         plots = previous.get("plots", []) if isinstance(previous, dict) else []
     except (OSError, ValueError):
         plots = []
-    names = [RESULTS_NAME, SUMMARY_NAME] + [
+    names = [RESULTS_NAME, SUMMARY_NAME, FMU_LOG_NAME] + [
         p for p in plots if isinstance(p, str) and p.endswith(".png") and Path(p).name == p]
     for name in names:
         (folder / name).unlink(missing_ok=True)

@@ -1,4 +1,5 @@
-"""Run a system into an output folder: ``results.csv``, ``summary.json`` and plots.
+"""Run a system into an output folder: ``results.csv``, ``summary.json``, plots and
+``fmu.log``.
 
 ``results.csv`` has the columns ``time`` and ``component.variable`` for every recorded
 output, one row per communication step, the time as the shortest text that reads back
@@ -12,6 +13,9 @@ computed on what was recorded and its plots drawn on it, marked so; a run stoppe
 SIGINT or SIGTERM the same, with ``"status": "interrupted"``. The folder is locked for
 the run and cleared of the previous run's files first; ``summary.json`` is strict JSON,
 written atomically, and says ``"running"`` while the run goes on (:mod:`.outputs`).
+The rows are streamed to ``results.csv`` during the run, whole rows at least every
+second, so a crash or a kill of the process leaves every row up to there
+(:mod:`~orchestrator.core.recorder`).
 """
 from __future__ import annotations
 
@@ -26,10 +30,12 @@ import numpy as np
 from ..core.errors import Interrupted, SimulationError
 from ..core.interrupts import deferred_interrupt
 from ..core.master import Master
-from ..core.recorder import Results, write_csv
+from ..core.fmu_log import write_fmu_log
+from ..core.recorder import Results
 from ..core.system import System
 from ..studies.energy_audit import audit_extensions
-from .outputs import RESULTS_NAME, OutputLock, clear_previous, output_folder, write_summary
+from .outputs import (FMU_LOG_NAME, RESULTS_NAME, OutputLock, clear_previous, output_folder,
+                      write_summary)
 
 
 def plot_coupling_energy(results: Results, out: Path, system: System) -> Path:
@@ -141,15 +147,17 @@ def _plots(system, results, out, plot, summary, incomplete: Optional[str]) -> No
 def execute(system: System, out, summarize: Optional[Callable] = None,
             plot: Optional[Callable] = None, progress: bool = True,
             record_every: Optional[int] = None, energy_audit: bool = False,
-            coupling_pc: bool = False) -> dict:
+            coupling_pc: bool = False, isolate=()) -> dict:
     """Run ``system`` and write its results into ``out``; returns the summary.
 
     The folder is checked and locked first, and cleared of the previous run's files once
     the system is accepted (:mod:`.outputs`: a refused system leaves them);
-    ``summary.json`` says ``"running"`` until the run ends. With
-    ``record_every`` the rows of every ``record_every``-th step are streamed to
-    ``results.csv`` in chunks during the run (memory stays flat); the figures and plots
-    are then computed from those rows, read back after the run. On a failure, or a stop
+    ``summary.json`` says ``"running"`` until the run ends. The rows (of every
+    ``record_every``-th step, and the last) are streamed to ``results.csv`` during the run,
+    whole rows at least every second (a crash or a kill leaves them; memory stays flat);
+    the figures and plots are computed from those rows, read back after the run. The FMUs'
+    log goes to ``fmu.log``. ``isolate``: components (True: all) whose FMUs run in
+    processes of their own (:class:`~orchestrator.core.master.Master`). On a failure, or a stop
     by SIGINT or SIGTERM (:class:`~orchestrator.core.errors.Interrupted`), the partial
     results, their plots (marked so) and the summary are written, then the
     :class:`~orchestrator.core.errors.SimulationError` is raised again.
@@ -157,16 +165,15 @@ def execute(system: System, out, summarize: Optional[Callable] = None,
     out = output_folder(out)
     with OutputLock(out), deferred_interrupt() as interrupt:
         return _execute(system, out, summarize, plot, progress, record_every, energy_audit,
-                        coupling_pc, interrupt)
+                        coupling_pc, interrupt, isolate)
 
 
 def _execute(system, out, summarize, plot, progress, record_every, energy_audit,
-             coupling_pc, interrupt) -> dict:
-    stream = record_every is not None
+             coupling_pc, interrupt, isolate) -> dict:
     csv_path = out / RESULTS_NAME
     system.resolve()
     extensions = audit_extensions(system, coupling_pc) if energy_audit or coupling_pc else {}
-    master = Master(system, every=record_every or 1, stream_to=csv_path if stream else None,
+    master = Master(system, every=record_every or 1, stream_to=csv_path, isolate=isolate,
                     **extensions)
     clear_previous(out)  # the system is accepted: the previous run's files go
     summary = {"system": system.name, "scenario": system.scenario,
@@ -174,7 +181,7 @@ def _execute(system, out, summarize, plot, progress, record_every, energy_audit,
                "start_s": system.start, "stop_s": system.stop,
                "steps": master.n_steps, "order": master.order,
                "fmi_versions": {n: i.fmi_version for n, i in system.interfaces.items()},
-               "record_every": record_every or 1, "streamed": stream,
+               "record_every": record_every or 1,
                "parameters": {p.name: p.value for p in system.parameters.values()}}
     if system.notes:  # how the system was read, e.g. an SSP without a step: the step used
         summary["notes"] = list(system.notes)
@@ -193,19 +200,18 @@ def _execute(system, out, summarize, plot, progress, record_every, energy_audit,
         if interrupt.raised:  # SIGINT or SIGTERM, taken between steps
             error = Interrupted(interrupt.signum, interrupt.name, failure.time)
             error.results = getattr(failure, "results", None)
-        _write_failed(system, out, summary, error, summarize, plot, stream)
+        _write_failed(system, out, summary, error, summarize, plot)
         if error is failure:
             raise
         raise error from None
     finally:
         if bar is not None:
             bar.close()
-    if not stream:
-        write_csv(results, csv_path)
     terminated = results.info.get("terminated")
     summary.update(status="terminated" if terminated else "completed",
                    wall_time_s=results.info["wall_time_s"],
                    realtime_factor=results.info["realtime_factor"])
+    _run_notes(out, results, summary)
     if terminated:  # a component asked to end the simulation: every row so far is kept
         summary.update(terminated_by=terminated["component"],
                        terminated_at_s=terminated["time"])
@@ -218,7 +224,21 @@ def _execute(system, out, summarize, plot, progress, record_every, energy_audit,
     return summary
 
 
-def _write_failed(system, out, summary, error, summarize, plot, stream) -> None:
+def _run_notes(out, results, summary) -> None:
+    """Which stepping loop ran (and why not the compiled one), and the FMUs' log in
+    ``fmu.log`` (:mod:`~orchestrator.core.fmu_log`) with the count of its messages."""
+    for key in ("stepping", "stepping_reason"):
+        if key in results.info:
+            summary[key] = results.info[key]
+    log = results.info.get("fmu_log")
+    if log:
+        write_fmu_log(log, out / FMU_LOG_NAME)
+        summary["fmu_log"] = {"file": FMU_LOG_NAME, **{
+            name: {"kept": len(kept["messages"]), "dropped": kept["dropped"]}
+            for name, kept in log.items()}}
+
+
+def _write_failed(system, out, summary, error, summarize, plot) -> None:
     """The rows, figures, plots (marked) and summary of a failed or interrupted run."""
     results = getattr(error, "results", None)
     if isinstance(error, Interrupted):
@@ -231,8 +251,7 @@ def _write_failed(system, out, summary, error, summarize, plot, stream) -> None:
         for key in ("coupling_energy", "algebraic_loops"):
             if key in results.info:
                 summary[key] = results.info[key]
-        if not stream:
-            write_csv(results, out / RESULTS_NAME)
+        _run_notes(out, results, summary)
         completed = int(round((results.time[-1] - system.start) / system.step)) \
             if len(results.time) else 0
         summary.update(steps_completed=completed,

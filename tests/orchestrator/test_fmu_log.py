@@ -56,3 +56,19 @@ def test_the_results_carry_the_log_and_the_log_file_says_it(built_fmus, probe_fm
                          tmp_path / "fmu.log").read_text()
     assert "probe [error]" in text and "injected failure" in text
     assert "other: 7 earlier messages not kept\nother [ok] c: hi\n" in text
+
+
+def test_a_run_writes_the_fmu_log_and_the_summary_counts_it(built_fmus, probe_fmu, tmp_path):
+    import json
+
+    from orchestrator.runs.run import execute
+
+    system = System("failing", step=0.01, stop=1.0, resolver=package_fmus)
+    system.add("probe", str(probe_fmu), {"fail_at": 0.5})
+    with pytest.raises(SimulationError):
+        execute(system, tmp_path / "run", progress=False)
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["fmu_log"]["file"] == "fmu.log"
+    assert summary["fmu_log"]["probe"]["dropped"] == 0
+    assert summary["fmu_log"]["probe"]["kept"] >= 1
+    assert "injected failure" in (tmp_path / "run" / "fmu.log").read_text()

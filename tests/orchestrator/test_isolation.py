@@ -90,3 +90,21 @@ def test_unknown_isolated_components_and_bad_timeouts_are_refused(built_fmus, cr
         Master(system, isolate=["nope"])
     with pytest.raises(ConfigurationError, match="isolate timeout = 0: must be > 0 s"):
         Master(system, isolate=True, isolate_timeout=0)
+
+
+def test_a_run_into_a_folder_with_an_isolated_fmu_that_crashes(built_fmus, crashing_fmu,
+                                                               tmp_path, leftovers):
+    """``mcosim run --isolate crashing``'s path: the summary names the failure, the rows
+    are in results.csv, the plots are drawn on them."""
+    import json
+
+    from orchestrator.core.recorder import read_csv
+    from orchestrator.runs.run import execute
+
+    out = tmp_path / "run"
+    with pytest.raises(SimulationError):
+        execute(with_crashing(crashing_fmu, 1), out, progress=False, isolate=["crashing"])
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "failed" and summary["failed_component"] == "crashing"
+    assert "SIGSEGV" in summary["error"] and summary["steps_completed"] == 5
+    assert len(read_csv(out / "results.csv").time) == 6

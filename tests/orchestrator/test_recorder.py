@@ -44,7 +44,7 @@ def test_run_with_record_every_streams_and_summarizes(built_fmus, tmp_path):
     assert len(results.time) == 1200 // 5 + 1
     import json
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["streamed"] and summary["record_every"] == 5
+    assert summary["record_every"] == 5 and summary["stepping"] == "compiled"
     assert summary["figures"]["max_force_N"] == pytest.approx(1000.0, rel=1e-12)
 
 

@@ -128,8 +128,8 @@ def test_a_failed_rerun_plots_up_to_the_failure_and_leaves_no_earlier_file(
         execute(system, out, progress=False)
     summary = strict_json((out / "summary.json").read_text())
     assert summary["status"] == "failed" and summary["plots"] == ["outputs.png"]
-    assert sorted(p.name for p in out.iterdir()) == ["outputs.png", "results.csv",
-                                                    "summary.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["fmu.log", "outputs.png", "results.csv",
+                                                    "summary.json"]  # the probe's error logged
 
 
 def started_run(out: Path, *options):
