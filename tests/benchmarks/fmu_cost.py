@@ -92,28 +92,17 @@ class Noop(Fmi3Slave):
 #: A do-nothing FMU whose step also runs a model's numerics (``WORK``, set by
 #: :func:`measure` in the FMU's module, which lives in this process): the floor at the
 #: load of that model, per FMI version. One instance each, whatever the model.
+def _loaded(source: str, first_import: str) -> str:
+    """``source`` (a do-nothing FMU) whose step first calls ``WORK``, the numerics of one
+    step of a model (set by this benchmark)."""
+    return (source.replace(first_import, "WORK = None  # the numerics of one step of a "
+                                         "model (fmu_cost.py sets it)\n" + first_import, 1)
+            .replace("        self.y = self.u\n", "        WORK()\n        self.y = self.u\n"))
+
+
 LOADED_NOOP = {
-    2: ("loaded_noop2", """from pythonfmu import Fmi2Causality, Fmi2Slave, Real
-
-WORK = None  # the numerics of one step of a model (fmu_cost.py sets it)
-
-
-class Noop(Fmi2Slave):
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self.u = 0.0
-        self.y = 0.0
-        self.register_variable(Real("u", causality=Fmi2Causality.input))
-        self.register_variable(Real("y", causality=Fmi2Causality.output))
-
-    def do_step(self, current_time, step_size):
-        WORK()
-        self.y = self.u
-        return True
-"""),
-    3: ("loaded_noop3", NOOP3.replace("from pythonfmu3 import", "WORK = None  # (as above)\n"
-                                      "from pythonfmu3 import", 1)
-        .replace("        self.y = self.u\n", "        WORK()\n        self.y = self.u\n"))}
+    2: ("loaded_noop2", _loaded((HERE / "noop_fmu.py").read_text(), "from pythonfmu import")),
+    3: ("loaded_noop3", _loaded(NOOP3, "from pythonfmu3 import"))}
 
 #: Inputs of a scenario-like step where the start values would take a trivial branch:
 #: the surface penetrated by 1 mm (surface-probe's contact).
