@@ -181,6 +181,8 @@ def _run(system, out, scenario, args) -> int:
         return 128 + stop.signum
     except SimulationError as error:
         print(f"mcosim: run failed: {error}", file=sys.stderr)
+        if hasattr(error, "summary_error"):
+            print(f"mcosim: {error.summary_error}", file=sys.stderr)
         print(f"mcosim: results up to the failure are in {out / 'results.csv'}",
               file=sys.stderr)
         return EXIT_FAILED_RUN

@@ -159,11 +159,12 @@ class CompiledLoop:
         raise AssertionError(f"the compiled loop stopped ({self.stopped}) with no error")
 
 
-def block_ends(n_steps: int, report_every: int, max_block: int) -> List[int]:
-    """Where the blocks of a run end: at every progress report and at most ``max_block``
-    steps apart."""
+def block_ends(n_steps: int, report_every: Optional[int], max_block: int) -> List[int]:
+    """Where the blocks of a run end: at most ``max_block`` steps apart, and at every
+    progress report (every ``report_every`` steps; None: no progress is reported)."""
     ends, k = [], 0
     while k < n_steps:
-        k = min(n_steps, (k // report_every + 1) * report_every, k + max_block)
+        k = min(n_steps, k + max_block) if report_every is None else \
+            min(n_steps, (k // report_every + 1) * report_every, k + max_block)
         ends.append(k)
     return ends

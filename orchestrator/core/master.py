@@ -705,8 +705,10 @@ class Master:
     def _compiled_steps(self, steppings, y, recorder, progress, interrupt,
                         report_every) -> None:
         """The loop of :meth:`_loop`, compiled (:mod:`~orchestrator.core.compiled_loop`):
-        blocks of steps, each recorded; progress reported and Ctrl-C taken between them."""
-        ends = block_ends(self.n_steps, report_every, COMPILED_BLOCK_STEPS)
+        blocks of steps, each recorded; progress reported and Ctrl-C taken between them
+        (blocks of 1024 steps, shorter only to report progress)."""
+        ends = block_ends(self.n_steps, report_every if progress is not None else None,
+                          COMPILED_BLOCK_STEPS)
         loop = CompiledLoop(steppings, y, self._checked, self.t0, self.system.step,
                             COMPILED_BLOCK_STEPS)
         begin = 0

@@ -19,16 +19,15 @@ previous run's files, and ``summary.json`` written as strict JSON, atomically.
 from __future__ import annotations
 
 import json
-import math
 import os
 import socket
 import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Dict
 
 from ..core.errors import ConfigurationError
+from ..core.strict_json import strict_dumps
 
 LOCK_NAME = ".mcosim.lock"
 SUMMARY_NAME = "summary.json"
@@ -127,30 +126,11 @@ def clear_previous(folder: Path) -> None:
         (folder / name).unlink(missing_ok=True)
 
 
-def strict(value, path: str = "", reasons: Dict[str, str] = None):
-    """``value`` with every NaN and infinity (in nested dicts and lists) replaced by
-    ``None``; ``reasons[path]`` says what was there."""
-    if isinstance(value, float) and not math.isfinite(value):
-        if reasons is not None:
-            reasons[path] = f"{value!r} is not a number JSON can hold"
-        return None
-    if isinstance(value, dict):
-        return {k: strict(v, f"{path}.{k}" if path else str(k), reasons)
-                for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [strict(v, f"{path}[{i}]", reasons) for i, v in enumerate(value)]
-    return value
-
-
 def write_summary(folder: Path, summary: dict) -> Path:
-    """Write ``summary`` as ``folder/summary.json``: strict JSON (:func:`strict`; the
-    reasons joined to ``summary["null_reasons"]``), through a temporary file renamed
-    over the old one."""
-    reasons: Dict[str, str] = {}
-    clean = strict(summary, "", reasons)
-    if reasons:
-        clean["null_reasons"] = {**clean.get("null_reasons", {}), **reasons}
-    text = json.dumps(clean, indent=2, allow_nan=False) + "\n"
+    """Write ``summary`` as ``folder/summary.json``: strict JSON
+    (:func:`~orchestrator.core.strict_json.strict_dumps`), through a temporary file
+    renamed over the old one."""
+    text = strict_dumps(summary)
     target = Path(folder) / SUMMARY_NAME
     handle, temporary = tempfile.mkstemp(dir=target.parent, prefix=".summary-",
                                          suffix=".json")

@@ -261,4 +261,7 @@ def _write_failed(system, out, summary, error, summarize, plot) -> None:
         what = f"interrupted by {error.signal_name}" if isinstance(error, Interrupted) \
             else f"failed: component {error.component!r} in {error.call}"
         _plots(system, results, out, plot, summary, f"run {what}{when}: up to there")
-    write_summary(out, summary)
+    try:
+        write_summary(out, summary)
+    except OSError as problem:  # a full disk: the rows that fitted are what is left
+        error.summary_error = f"summary.json could not be written: {problem}"

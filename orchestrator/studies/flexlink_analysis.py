@@ -22,7 +22,6 @@ are taken on the 7 remaining states (python-control's ``minreal`` needs slycot).
 """
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Dict, List
 
@@ -34,6 +33,7 @@ from components.flexible_link.model import OUTPUT_NAMES
 
 from ..build import package_fmus
 from ..core.master import Master
+from ..core.strict_json import strict_dumps
 from ..core.system import System
 
 PARAMETER_NAMES = ("EI", "rhoA", "L", "Me", "Je", "Ih", "zeta")
@@ -152,8 +152,9 @@ def cross_check(values: Dict[str, float], step: float = 1e-3, stop: float = 2.0)
 
 
 def analyze_flexlink(values: Dict[str, float], out, plots: bool = True) -> dict:
-    """Write ``analysis.json`` (and PNGs) for the flexible link with ``values`` (the
-    ``flexlink`` design parameters); returns the analysis."""
+    """Write ``analysis.json`` (strict JSON: a non-finite number is ``null``, its reason in
+    ``null_reasons``; and PNGs) for the flexible link with ``values`` (the ``flexlink``
+    design parameters); returns the analysis."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     link = link_of(values)
@@ -176,7 +177,7 @@ def analyze_flexlink(values: Dict[str, float], out, plots: bool = True) -> dict:
         "stable_Kd_ranges": stable_kd_ranges(link, Kp),
         "fmu_cross_check": cross_check(values),
     }
-    (out / "analysis.json").write_text(json.dumps(analysis, indent=2) + "\n")
+    (out / "analysis.json").write_text(strict_dumps(analysis))
     if plots:
         analysis["plots"] = _plot(link, out)
     return analysis

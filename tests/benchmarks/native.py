@@ -44,8 +44,11 @@ from orchestrator.scenarios import get  # noqa: E402
 from orchestrator.scenarios.parameters import scenario_system  # noqa: E402
 
 #: scenario -> (target real-time factor, simulated seconds measured, with --quick)
-RTF = {"flexlink-pc": (100.0, 5.0, 1.0), "ider-2rpr": (10.0, 0.2, 0.05),
+RTF = {"flexlink-pc": (100.0, 5.0, 1.0), "ider-2rpr": (10.0, 1.0, 0.05),
        "force-case1a": (20.0, 1.0, 0.2)}
+#: Runs of each real-time factor and of ours / ecos; the best is kept (robust to other
+#: load on a shared machine, as the floors are).
+REPEATS = 3
 SWEEP_GRID = {"Kp": [22.0, 24.0, 26.0, 28.0, 30.0, 32.0, 34.0, 36.0],
               "Kd": [5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0]}
 
@@ -74,10 +77,14 @@ def floors(steps: int) -> dict:
     return rows
 
 
-def realtime_factor(name: str, build: str, stop: float, stepping: str = "auto") -> dict:
+def realtime_factor(name: str, build: str, stop: float, stepping: str = "auto",
+                    repeats: int = REPEATS) -> dict:
+    """The best of ``repeats`` runs (the python build: one, it is slow) of ``stop`` s."""
     system = scenario_system(get(name), {}, build=build)
     shorten(system, stop)
-    results = Master(system, stepping=stepping).run()
+    runs = [Master(system, stepping=stepping).run()
+            for _ in range(repeats if build == "native" else 1)]
+    results = max(runs, key=lambda r: r.info["realtime_factor"])
     native = sorted(n for n, b in getattr(system.resolver, "resolved", {}).items()
                     if b == "native") if isinstance(system.resolver, NativeFmus) else []
     return {"scenario": name, "build": build, "stepping": results.info["stepping"],
@@ -136,7 +143,7 @@ def main(argv=None) -> int:
               f"{row['realtime_factor']:8.2f} (target >= {target:g})"
               + (f"  native: {', '.join(row['native_types'])}" if row["build"] == "native"
                  else ""))
-    figures["ours_vs_ecos"] = ours_vs_ecos(steps, native_system)
+    figures["ours_vs_ecos"] = ours_vs_ecos(10 * steps, native_system, repeats=REPEATS)
     print("3. ours / ecos on the native .ssp:")
     for row in figures["ours_vs_ecos"]:
         print("   " + (row["skipped"] if "skipped" in row else

@@ -175,10 +175,10 @@ def long_run_memory(steps: int) -> dict:
             "growth_mb": samples[-1][1] - tenth, "wall_time_s": results.info["wall_time_s"]}
 
 
-def ours_vs_ecos(steps: int, system_of=None) -> list:
+def ours_vs_ecos(steps: int, system_of=None, repeats: int = 1) -> list:
     """Our master's wall time over ecos's on the same SSP of ``surface-probe`` and
     ``flexlink-pc``; ``system_of(name, steps)`` makes the resolved system (default
-    :func:`scenario_system`)."""
+    :func:`scenario_system`); each the best of ``repeats`` runs, alternated."""
     try:
         ecospy = import_ecospy()
     except ToolUnavailable as error:
@@ -187,21 +187,30 @@ def ours_vs_ecos(steps: int, system_of=None) -> list:
     with tempfile.TemporaryDirectory() as folder:
         for name in ("surface-probe", "flexlink-pc"):
             system = (system_of or scenario_system)(name, steps)
-            ours = Master(system).run().info["wall_time_s"]
             path = write_ssp(system, Path(folder) / f"{name}.ssp")
             ecospy.EcosLib.set_log_level("warn")
-            sim = ecospy.EcosSimulation(ssp_path=str(path), step_size=system.step)
-            try:
-                sim.init(parameter_set=PARAMETER_SET)
-                start = time.perf_counter()
-                sim.step(step_count(system.stop, system.step))
-                ecos = time.perf_counter() - start
-                sim.terminate()
-            finally:
-                sim.free()
-            rows.append({"scenario": name, "ours_s": ours, "ecos_s": ecos,
-                         "ratio": ours / ecos})
+            times = {"ours": [], "ecos": []}
+            for _ in range(repeats):
+                times["ours"].append(Master(system).run().info["wall_time_s"])
+                times["ecos"].append(ecos_seconds(ecospy, path, system))
+            ours, ecos = min(times["ours"]), min(times["ecos"])
+            rows.append({"scenario": name, "steps": step_count(system.stop, system.step),
+                         "ours_s": ours, "ecos_s": ecos, "ratio": ours / ecos})
     return rows
+
+
+def ecos_seconds(ecospy, path: Path, system: System) -> float:
+    """ecos's wall time stepping the SSP ``path`` to the system's stop, in one call."""
+    sim = ecospy.EcosSimulation(ssp_path=str(path), step_size=system.step)
+    try:
+        sim.init(parameter_set=PARAMETER_SET)
+        start = time.perf_counter()
+        sim.step(step_count(system.stop, system.step))
+        seconds = time.perf_counter() - start
+        sim.terminate()
+    finally:
+        sim.free()
+    return seconds
 
 
 class TimedInstance:

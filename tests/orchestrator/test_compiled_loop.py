@@ -173,3 +173,4 @@ def test_block_ends_fall_on_every_progress_report():
     assert compiled_loop.block_ends(10, 3, 1024) == [3, 6, 9, 10]
     assert compiled_loop.block_ends(5000, 2500, 1024) == [1024, 2048, 2500, 3524, 4548, 5000]
     assert compiled_loop.block_ends(0, 1, 1024) == []
+    assert compiled_loop.block_ends(2500, None, 1024) == [1024, 2048, 2500]  # no progress

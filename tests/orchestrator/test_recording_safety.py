@@ -90,3 +90,20 @@ def test_a_results_file_that_cannot_be_created_is_a_clean_failure(built_fmus, tm
     with pytest.raises(SimulationError, match="failed in recording at t = 0 s: .*No such "
                                               "file or directory"):
         Master(system.resolve(), stream_to=tmp_path / "missing" / "results.csv").run()
+
+
+def test_a_run_into_a_full_disk_fails_cleanly_and_says_what_it_kept(built_fmus, full_disk,
+                                                                    capsys):
+    """``mcosim run`` into the 64 KiB tmpfs: exit 1, no traceback, whole rows in
+    results.csv; the summary is written if there is room left, and else mcosim says it
+    could not be."""
+    from orchestrator.cli import main
+
+    assert main(["run", "surface-probe", "--stop", "10", "--quiet",
+                 "--out", str(full_disk)]) == 1
+    err = capsys.readouterr().err
+    assert "component 'master' failed in recording" in err and "Traceback" not in err
+    assert "No space left on device" in err
+    assert_whole_consecutive_rows(full_disk / "results.csv", 1e-3)
+    assert "summary.json could not be written" in err or \
+        '"status": "failed"' in (full_disk / "summary.json").read_text()
