@@ -6,7 +6,6 @@ import signal
 import subprocess
 import sys
 import tempfile
-import time
 import zipfile
 from pathlib import Path
 
@@ -37,11 +36,6 @@ def sigint_delivered():
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     yield
     signal.signal(signal.SIGINT, previous)
-
-
-def sigint_default_in_child() -> None:
-    """``preexec_fn``: the child starts with SIGINT's default action, whatever ours is."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 @pytest.fixture
@@ -167,45 +161,6 @@ def test_damaged_and_foreign_files_are_refused(built_fmus, tmp_path):
                         (tmp_path / "Missing.fmu", "does not exist")):
         with pytest.raises(ConfigurationError, match=words):
             System("bad", 0.1, 0.1, resolver=package_fmus).add("x", str(path)).resolve()
-
-
-@pytest.mark.slow
-def test_ctrl_c_on_the_command_line_keeps_the_results_and_says_so(built_fmus, tmp_path,
-                                                                 leftovers,
-                                                                 sigint_delivered):
-    """A real SIGINT to ``mcosim run`` in the middle of a long run: exit status 130, the
-    message names the signal and the time, results.csv holds the rows up to there,
-    summary.json says interrupted, and no temporary folder is left behind."""
-    import os
-    import re
-    import select
-    import signal
-
-    out = tmp_path / "run"
-    mcosim = Path(sys.executable).parent / "mcosim"
-    process = subprocess.Popen([str(mcosim), "run", "surface-probe", "--stop", "1000",
-                                "--out", str(out)], stdout=subprocess.DEVNULL,
-                               stderr=subprocess.PIPE, preexec_fn=sigint_default_in_child)
-    try:
-        seen, deadline = b"", time.monotonic() + 120
-        # the progress bar's first update: the run is stepping (past its set-up)
-        while not re.search(rb"\|\s*[1-9]\d*/1000000", seen):
-            assert process.poll() is None and time.monotonic() < deadline, seen[-400:]
-            if select.select([process.stderr], [], [], 1.0)[0]:
-                seen += os.read(process.stderr.fileno(), 4096)
-        process.send_signal(signal.SIGINT)
-        _, err = process.communicate(timeout=60)
-    finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait()
-    err = (seen + err).decode()
-    assert process.returncode == 130, err[-2000:]
-    assert "mcosim: run interrupted by SIGINT at t = " in err
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "interrupted" and 0.0 < summary["interrupted_at_s"] < 1000.0
-    rows = (out / "results.csv").read_text().splitlines()
-    assert len(rows) > 2  # header and the rows up to the interruption
 
 
 def test_the_first_ctrl_c_is_deferred_to_the_next_step_boundary_the_second_is_not(

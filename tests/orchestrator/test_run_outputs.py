@@ -10,6 +10,7 @@ import select
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -152,6 +153,7 @@ def started_run(out: Path, *options):
 def test_a_signal_stops_the_run_with_every_row_and_says_interrupted(built_fmus, tmp_path,
                                                                     signum, status):
     out = tmp_path / "run"
+    temporaries = set(Path(tempfile.gettempdir()).glob("mcosim-*"))
     process, seen = started_run(out)
     try:
         running = strict_json((out / "summary.json").read_text())
@@ -180,6 +182,8 @@ def test_a_signal_stops_the_run_with_every_row_and_says_interrupted(built_fmus, 
     assert not (out / LOCK_NAME).exists()
     assert sorted(p.name for p in out.iterdir()) == ["results.csv", "summary.json",
                                                     "surface_probe.png"]
+    # every instance was freed: no FMU folder of the run is left behind
+    assert set(Path(tempfile.gettempdir()).glob("mcosim-*")) == temporaries
 
 
 @pytest.mark.skipif(importlib.util.find_spec("matplotlib") is None, reason="plots extra")
