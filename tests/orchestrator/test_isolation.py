@@ -108,3 +108,18 @@ def test_a_run_into_a_folder_with_an_isolated_fmu_that_crashes(built_fmus, crash
     assert summary["status"] == "failed" and summary["failed_component"] == "crashing"
     assert "SIGSEGV" in summary["error"] and summary["steps_completed"] == 5
     assert len(read_csv(out / "results.csv").time) == 6
+
+
+def test_the_command_line_isolates_the_named_components(built_fmus, tmp_path, leftovers):
+    import json
+
+    from orchestrator.cli import main
+
+    out = tmp_path / "run"
+    assert main(["run", "surface-probe", "--stop", "0.05", "--isolate", "surface",
+                 "--quiet", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "completed" and summary["stepping"] == "python"
+    assert "'surface' is not a plain FMI instance" in summary["stepping_reason"]
+    assert main(["run", "surface-probe", "--isolate", "nope", "--quiet",
+                 "--out", str(tmp_path / "other")]) == 2
