@@ -6,7 +6,9 @@
 #ifndef MCOSIM_NULL_VECTOR_H
 #define MCOSIM_NULL_VECTOR_H
 
-#define NULL_VECTOR_MAX 8
+#include "jacobi_svd.h"
+
+#define NULL_VECTOR_MAX JACOBI_SVD_MAX
 
 /* The unit vector v (n) of A (n x n, row-major, 1 <= n <= NULL_VECTOR_MAX) with the
  * smallest |A v|; 0, or -1 for n out of range or no convergence. */

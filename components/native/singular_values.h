@@ -6,7 +6,9 @@
 #ifndef MCOSIM_SINGULAR_VALUES_H
 #define MCOSIM_SINGULAR_VALUES_H
 
-#define SINGULAR_VALUES_MAX 8
+#include "jacobi_svd.h"
+
+#define SINGULAR_VALUES_MAX JACOBI_SVD_MAX
 
 /* The singular values of a (n x n), largest first, into sigma (n), by one-sided
  * (Hestenes) Jacobi rotations of the columns: each to within a few eps |a| of LAPACK's.

@@ -46,7 +46,7 @@ NATIVE = {
     "CompliantSurface": ("compliant_surface_fmu", ["compliant_surface", "checks"]),
     "FlexibleLinkPlant": ("flexible_link_plant_fmu", [
         "flexible_link", "dense", "bracketed_root", "gauss_legendre", "null_vector",
-        "symmetric_eigen", "matrix_exponential"]),
+        "jacobi_svd", "symmetric_eigen", "matrix_exponential"]),
     "SineTrajectory": ("sine_trajectory_fmu", ["sine_trajectory", "virtual_energy", "checks",
                                                "dense"]),
     "LineTrajectory": ("line_trajectory_fmu", ["line_trajectory", "virtual_energy", "checks",
@@ -61,13 +61,14 @@ NATIVE = {
     "AnthropomorphicArm": ("anthropomorphic_arm_fmu", ["arm_model", "arm_generated", "arm_payload",
                                                        "arm_inverse_kinematics", "python_hypot",
                                                        "arm_integrator", "checks",
-                                                       "dense", "singular_values"]),
+                                                       "dense", "singular_values", "jacobi_svd"]),
     "PassivityForceController": ("passivity_force_controller_fmu", [
         "force_control", "arm_force_control", "arm_model", "arm_generated", "arm_payload",
         "arm_inverse_kinematics", "python_hypot", "checks", "dense",
-        "singular_values"]),
+        "singular_values", "jacobi_svd"]),
     "SingularityRobustID": ("singularity_robust_id_fmu", ["inverse_dynamics", "closed_chain_mechanism",
                                                           "closed_chain_ports", "singular_values",
+                                                          "jacobi_svd",
                                                           "two_rpr_generated",
                                                           "five_bar_generated", "checks", "dense"]),
 }

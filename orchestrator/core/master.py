@@ -227,8 +227,9 @@ class Master:
         self.names = list(system.components)
         #: The components whose FMUs run in worker processes of their own.
         self.isolated = set(self.names) if isolate is True else set(isolate or ())
-        for name in sorted(self.isolated - set(self.names)):
-            raise unknown_name("component", name, self.names)
+        unknown = sorted(self.isolated - set(self.names))
+        if unknown:
+            raise unknown_name("component", unknown[0], self.names)
         if not isolate_timeout > 0:
             raise ConfigurationError(f"isolate timeout = {isolate_timeout}: must be > 0 s")
         self.isolate_timeout = isolate_timeout

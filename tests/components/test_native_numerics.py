@@ -17,7 +17,7 @@ from scipy.linalg._matfuncs_expm import pick_pade_structure
 from orchestrator.build.host_loader import compiler
 
 NATIVE = Path(__file__).resolve().parents[2] / "components" / "native"
-FILES = ("bracketed_root", "gauss_legendre", "null_vector", "symmetric_eigen",
+FILES = ("bracketed_root", "gauss_legendre", "null_vector", "jacobi_svd", "symmetric_eigen",
          "matrix_exponential", "dense")
 EPS = np.finfo(float).eps
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")

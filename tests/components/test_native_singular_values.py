@@ -10,7 +10,8 @@ import pytest
 
 from orchestrator.build.host_loader import compiler
 
-SOURCE = Path(__file__).resolve().parents[2] / "components" / "native" / "singular_values.c"
+NATIVE = Path(__file__).resolve().parents[2] / "components" / "native"
+SOURCES = [NATIVE / "singular_values.c", NATIVE / "jacobi_svd.c"]
 EPS = np.finfo(float).eps
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 
@@ -19,7 +20,7 @@ pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 def library(tmp_path_factory):
     path = tmp_path_factory.mktemp("singular_values") / "singular_values.so"
     subprocess.run([compiler(), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Wextra",
-                    "-Werror", "-o", str(path), str(SOURCE), "-lm"], check=True)
+                    "-Werror", "-o", str(path), *map(str, SOURCES), "-lm"], check=True)
     lib = ctypes.CDLL(str(path))
     lib.singular_values.argtypes = [ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p]
     lib.condition_number.argtypes = [ctypes.c_int, ctypes.c_void_p]

@@ -26,7 +26,7 @@ from orchestrator.build.host_loader import compiler
 NATIVE = Path(__file__).resolve().parents[2] / "components" / "native"
 #: The C files of the arm, compiled together for ctypes.
 SOURCES = ("arm_generated", "arm_model", "arm_payload", "arm_inverse_kinematics",
-           "python_hypot", "arm_integrator", "checks", "dense", "singular_values")
+           "python_hypot", "arm_integrator", "checks", "dense", "singular_values", "jacobi_svd")
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 FUNCTIONS = ("position", "jacobian", "jacobian_rate", "mass_matrix", "coriolis_matrix",
              "gravity", "payload_mass_matrix", "payload_coriolis_matrix", "payload_gravity",

@@ -22,7 +22,7 @@ from native_support import c_library
 
 NATIVE = Path(__file__).resolve().parents[2] / "components" / "native"
 SOURCES = [NATIVE / f"{name}.c" for name in ("force_control", "checks", "dense",
-                                                    "singular_values")]
+                                                    "singular_values", "jacobi_svd")]
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 #: Measured agreement (numpy's BLAS products and the C sums of three or ten products may
 #: round differently in the last place); the issue asks 1e-9 relative.

@@ -33,7 +33,8 @@ def library(tmp_path_factory):
     """singular_values.c (the condition number) and fmus/native/block.c (block_array_str),
     for ctypes."""
     library = c_library(tmp_path_factory.mktemp("srid") / "srid.so",
-                        [NATIVE / "singular_values.c", RUNTIME / "block.c"])
+                        [NATIVE / "singular_values.c", NATIVE / "jacobi_svd.c",
+                         RUNTIME / "block.c"])
     library.condition_number.restype = ctypes.c_double
     return library
 
