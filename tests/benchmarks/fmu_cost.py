@@ -25,11 +25,19 @@ Printed per FMU and version: the floor, the numerics, the cost, the ratio and pa
 and where ``cost - numerics`` goes: the adapter's Python (``adapter``: the same steps on
 the FMU's class from the source tree, its FMI callbacks called straight from Python,
 minus the numerics) and the FMI path (``FMI path``: the cost minus that; the floor is the
-FMI path of a do-nothing FMU); and the floor at the model's load: the FMI path of a
-do-nothing FMU whose step also runs the model's numerics (:data:`LOADED_NOOP`), which
-grows with them (measured: 7.3 us doing nothing, 11.6 us with one 5x5 ``numpy.linalg.solve``
-a step, 28.6 us with 60: the FMI library's and fmpy's code runs out of cold caches), with
-the ratio (cost - numerics) / that floor.
+FMI path of a do-nothing FMU).
+
+The costs are not additive: a model's numerics run inside an FMU step slow the FMI
+library's call path and the numerics themselves (caches; measured: a do-nothing FMU costs
+7.3 us a step doing nothing, 11.6 us with one 5x5 ``numpy.linalg.solve`` a step, 28.6 us
+with 60, beyond the solves). So "the floor plus the model's numerics" is also measured as
+one thing: ``loaded``, the cost of a do-nothing FMU whose step runs the model's numerics
+(:data:`LOADED_NOOP`, the same library and FMI version), printed as ``floor at load``
+(``loaded - numerics``). The criterion then reads ``cost <= loaded + floor``: the adapter
+adds at most one floor to the leanest FMU of its library doing the same work, printed as
+``cost - loaded`` and ``1 + (cost - loaded) / floor`` (at most 2). Where the do-nothing
+FMU's ``floor at load`` is itself above two floors (``literal: no``), no adapter can meet
+the criterion as first written.
 
 Each figure is the CPU time of this thread (``time.thread_time``: on a shared machine the
 wall clock also counts the time other processes hold the cores), the best of ``R``
@@ -427,8 +435,11 @@ def measure(fmi_versions, batch_us: float, repeats: int, names=None) -> dict:
                     rows.append({"fmu": name, "fmi": f"{version}.0", "floor_us": floors[version],
                                  "numerics_us": numerics, "python_us": python, "cost_us": cost,
                                  "ratio": ratio, "pass": ratio <= LIMIT,
-                                 "floor_at_load_us": at_load - numerics,
-                                 "ratio_at_load": (cost - numerics) / (at_load - numerics)})
+                                 "loaded_us": at_load, "floor_at_load_us": at_load - numerics,
+                                 "literal_feasible": at_load - numerics <= LIMIT * floors[version],
+                                 "over_loaded_us": cost - at_load,
+                                 "ratio_loaded": 1.0 + (cost - at_load) / floors[version],
+                                 "pass_loaded": 1.0 + (cost - at_load) / floors[version] <= LIMIT})
         finally:
             for runner in loaded.values():
                 runner.close()
@@ -486,12 +497,19 @@ def main(argv=None) -> int:
           f"of {args.repeats} runs of about {args.batch_ms:g} ms each")
     print(f"{'FMU':26s} {'FMI':>4s} {'floor':>6s} {'numerics':>9s} {'cost':>7s} "
           f"{'(cost-num)/floor':>16s} <={LIMIT:g}  {'adapter':>7s} {'FMI path':>8s} "
-          f"{'floor at load':>13s} {'ratio':>6s}")
+          f"{'floor at load':>13s} {'literal':>7s} {'cost-loaded':>11s} "
+          f"{'1+(cost-loaded)/floor':>21s} <={LIMIT:g}")
     for row in report["rows"]:
         print(f"{row['fmu']:26s} {row['fmi']:>4s} {row['floor_us']:6.1f} {row['numerics_us']:9.1f} "
               f"{row['cost_us']:7.1f} {row['ratio']:16.2f} {'pass' if row['pass'] else 'FAIL'}  "
               f"{row['python_us'] - row['numerics_us']:7.1f} {row['cost_us'] - row['python_us']:8.1f} "
-              f"{row['floor_at_load_us']:13.1f} {row['ratio_at_load']:6.2f}")
+              f"{row['floor_at_load_us']:13.1f} {'yes' if row['literal_feasible'] else 'no':>7s} "
+              f"{row['over_loaded_us']:11.1f} {row['ratio_loaded']:21.2f} "
+              f"{'pass' if row['pass_loaded'] else 'FAIL'}")
+    passed = sum(row["pass"] for row in report["rows"])
+    passed_loaded = sum(row["pass_loaded"] for row in report["rows"])
+    print(f"{passed} of {len(report['rows'])} builds within {LIMIT:g} floors + numerics; "
+          f"{passed_loaded} within the loaded floor + one floor")
     if args.json:
         args.json.write_text(json.dumps(report, indent=1))
     return 0
