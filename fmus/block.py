@@ -173,6 +173,20 @@ def reader(names: Sequence[str]) -> Callable[[dict], tuple]:
     return itemgetter(*names)
 
 
+def writer(names: Sequence[str]) -> Callable[[dict, Sequence], None]:
+    """The function ``write(values, elements)`` that stores the ``len(names)`` items of
+    ``elements`` under ``names`` in the dict ``values``, the counterpart of :func:`reader`:
+    one generated assignment ``values[name_1], ..., values[name_n], = elements`` (a
+    third of the time of ``values.update(zip(names, elements))``; a later name wins, as
+    there). ``elements`` of another length raise ValueError."""
+    if len(names) == 0:
+        return lambda values, elements: None
+    targets = ", ".join(f"values[{name!r}]" for name in names)
+    namespace: dict = {}
+    exec(f"def write(values, elements):\n    {targets}, = elements\n", namespace)
+    return namespace["write"]
+
+
 @lru_cache(maxsize=None)
 def vector_reader(name: str, size: int) -> Callable[[dict], tuple]:
     """:func:`reader` of the elements ``name[1..size]``."""
@@ -189,6 +203,18 @@ def vectors_reader(names: tuple, size: int) -> Callable[[dict], tuple]:
 def names_reader(names: tuple) -> Callable[[dict], tuple]:
     """:func:`reader` of ``names``, kept."""
     return reader(names)
+
+
+@lru_cache(maxsize=None)
+def vector_writer(name: str, size: int) -> Callable[[dict, Sequence], None]:
+    """:func:`writer` of the elements ``name[1..size]``."""
+    return writer(vector_names(name, size))
+
+
+@lru_cache(maxsize=None)
+def names_writer(names: tuple) -> Callable[[dict, Sequence], None]:
+    """:func:`writer` of ``names``, kept."""
+    return writer(names)
 
 
 def floats(values) -> list:
@@ -236,6 +262,15 @@ class CosimBlock:
     #: FMI call names used in messages; the adapters set their version's.
     FMI = "fmi"
     GET_REAL, SET_REAL = "GetReal", "SetReal"
+
+    #: Whether the class overrides :meth:`advance` and :meth:`stepped` (set for each
+    #: subclass): the step calls neither where it is the base's, which does nothing.
+    _advances = _keeps = False
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        cls._advances = cls.advance is not CosimBlock.advance
+        cls._keeps = cls.stepped is not CosimBlock.stepped
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -403,7 +438,7 @@ class CosimBlock:
     def set_vector(self, name: str, values) -> None:
         """Write ``values`` (floats, or an array) to ``name[1..len(values)]`` as floats."""
         values = floats(values)
-        self.v.update(zip(vector_names(name, len(values)), values))
+        vector_writer(name, len(values))(self.v, values)
 
     def check_sample_time(self, h: float, name: str = "dT", what: str = "sample time"):
         """Refuse a communication step ``h`` that differs from the parameter ``name``."""
@@ -684,9 +719,12 @@ class CosimBlock:
         """The values of the real variables ``references`` (see :meth:`_get_values`).
 
         The batched path of the host's every-step get: the names of a list of value
-        references are looked up once, and its values read in one call; a list with a
-        reference of no real variable in :attr:`v` (FMI 3.0's ``time``, a wrong
-        reference) takes the general path.
+        references are looked up once, and its values read in one call, as they are in
+        :attr:`v` (numbers: the floats the library set, the outputs that passed the
+        finiteness check of :meth:`_evaluate_outputs`; the FMI library reads each with
+        ``PyFloat_AsDouble``, which is ``float()``); a list with a reference of no real
+        variable in :attr:`v` (FMI 3.0's ``time``, a wrong reference) takes the general
+        path.
         """
         if self._outputs_stale and self.failure is None:
             self._guarded(f"{self.FMI}{self.GET_REAL}", self._refresh)
@@ -699,29 +737,30 @@ class CosimBlock:
                 self._readers[key] = read
         if read is MIXED:
             return self._get_values("real", self.GET_REAL, references, "real")
-        return list(map(float, read(self.v)))
+        return list(read(self.v))
 
     def _set_reals(self, references, values) -> None:
         """Set the real parameters or inputs ``references`` (see :meth:`_set_values`).
 
         The batched path of the host's every-step set: a list of value references of
-        inputs only (the names looked up once) is written in one call, as its setters
-        would; anything else (a parameter, a wrong reference, a set after terminate)
-        takes the general path with its checks.
+        inputs only (the names looked up once, kept with their :func:`writer`) is written
+        in one call, as its setters would; anything else (a parameter, a wrong reference,
+        a set after terminate, another number of values, a list beyond the
+        :data:`BATCHES_KEPT`) takes the general path with its checks.
         """
         key = tuple(references)
-        names = self._writers.get(key)
-        if names is None:
+        write = self._writers.get(key)
+        if write is None:
             names = [self._input_names.get(reference) for reference in key]
-            names = MIXED if None in names or not names else tuple(names)
-            if len(self._writers) < BATCHES_KEPT:
-                self._writers[key] = names
-        if names is MIXED or self._mode == TERMINATED:
+            kept = len(self._writers) < BATCHES_KEPT  # else the general path
+            write = MIXED if None in names or not names or not kept else writer(names)
+            if kept:
+                self._writers[key] = write
+        if write is MIXED or self._mode == TERMINATED or len(values) != len(key):
             self._set_values("real", self.SET_REAL, references, values, "real")
             return
-        self.v.update(zip(names, values))
-        if len(values):  # as a setter would: only a value set makes the outputs stale
-            self._outputs_stale = True
+        write(self.v, values)
+        self._outputs_stale = True  # as the setters do
 
     # ------------------------------------------------------------------ step
     def _step_refusal(self, current_time: float, step_size: float) -> Optional[str]:
@@ -761,13 +800,15 @@ class CosimBlock:
         try:  # as _guarded does
             if self._parameters_changed or (self.commits_sample and self._outputs_stale):
                 self._refresh()  # the sample advance commits, from the inputs set last
-            self.advance(current_time, step_size)
+            if self._advances:
+                self.advance(current_time, step_size)
             self.time = current_time + step_size
             self._time_known = True
             if not (self.memoryless and not self._outputs_stale):
                 self._evaluate_outputs()  # else still those of the inputs set last
                 self._outputs_stale = False
-            self.stepped()
+            if self._keeps:
+                self.stepped()
         except Exception as error:  # any failure must stay inside the FMU (see module doc)
             self._fail(self._step_call(current_time), error)
             return False

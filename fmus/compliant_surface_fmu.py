@@ -5,7 +5,12 @@ Ports map one to one onto :class:`components.compliant_surface.CompliantSurface`
 sign convention (``f`` is the force the contact point exerts on the surface).
 """
 from components.compliant_surface import CompliantSurface as SurfaceModel
+from fmus.block import vector_names, writer
 from fmus.slave import CosimSlave
+
+#: Every output, in the order :meth:`CompliantSurface.compute_outputs` writes them.
+WRITE_OUTPUTS = writer(vector_names("f", 3) + ("penetration", "in_contact", "power",
+                                                 "stored_energy"))
 
 
 class CompliantSurface(CosimSlave):
@@ -40,9 +45,8 @@ class CompliantSurface(CosimSlave):
                                   self.v["damping"])
 
     def compute_outputs(self):
-        contact = self.model.contact(self.finite_input("x", 3), self.finite_input("v", 3))
-        self.set_vector("f", contact.force)
-        self.v["penetration"] = contact.penetration
-        self.v["in_contact"] = 1.0 if contact.penetration > 0.0 else 0.0
-        self.v["power"] = contact.power
-        self.v["stored_energy"] = contact.stored_energy
+        # The component takes the elements as they are (it makes its own arrays).
+        force, penetration, power, energy = self.model.contact(
+            self.finite_elements("x", 3), self.finite_elements("v", 3))
+        WRITE_OUTPUTS(self.v, (*force.tolist(), penetration,
+                               1.0 if penetration > 0.0 else 0.0, power, energy))

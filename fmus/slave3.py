@@ -32,6 +32,11 @@ from components.units import UNIT_EXPONENTS
 from fmus.block import CosimBlock, write_range
 
 
+#: The results of a step (a named tuple, made once): done, or failed or refused.
+STEP_OK = Fmi3StepResult(status=Fmi3Status.ok)
+STEP_ERROR = Fmi3StepResult(status=Fmi3Status.error)
+
+
 class RangedFloat64(Float64):
     """A pythonfmu3 ``Float64`` that also writes ``min`` and ``max``."""
 
@@ -136,8 +141,7 @@ class CosimSlave3(CosimBlock, Fmi3Slave):
         self._set_values("uint64", "SetUInt64", vrs, values, "UInt64")
 
     def do_step(self, current_time: float, step_size: float) -> Fmi3StepResult:
-        ok = self._step(current_time, step_size)
-        return Fmi3StepResult(status=Fmi3Status.ok if ok else Fmi3Status.error)
+        return STEP_OK if self._step(current_time, step_size) else STEP_ERROR
 
     # ------------------------------------------------------------------ model description
     def to_xml(self, model_options: Dict[str, str] = dict()) -> Element:
