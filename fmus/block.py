@@ -459,10 +459,18 @@ class CosimBlock:
     def finite_vectors(self, names: tuple, size: int) -> list:
         """:meth:`finite_input` of each input vector of ``names`` (of ``size`` elements
         each), the elements read and checked at once."""
+        elements = self.finite_vector_elements(names, size)
+        return [np.array(elements[i:i + size]) for i in range(0, len(elements), size)]
+
+    def finite_vector_elements(self, names: tuple, size: int) -> tuple:
+        """The elements of the input vectors ``names`` (of ``size`` elements each), one
+        vector after the other, as floats: :meth:`finite_elements` of each, read and
+        checked at once."""
         elements = vectors_reader(names, size)(self.v)
         if not math.isfinite(sum(elements)):  # one is not (or the sum overflows)
-            return [self.finite_input(name, size) for name in names]
-        return [np.array(elements[i:i + size]) for i in range(0, len(elements), size)]
+            for name in names:
+                self.finite_elements(name, size)  # refuses the first that is not finite
+        return elements
 
     def finite_elements(self, name: str, size: int) -> tuple:
         """The elements of the input vector ``name[1..size]`` as floats, refusing NaN and

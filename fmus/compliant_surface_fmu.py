@@ -46,7 +46,7 @@ class CompliantSurface(CosimSlave):
 
     def compute_outputs(self):
         # The component takes the elements as they are (it makes its own arrays).
-        force, penetration, power, energy = self.model.contact(
-            self.finite_elements("x", 3), self.finite_elements("v", 3))
+        elements = self.finite_vector_elements(("x", "v"), 3)
+        force, penetration, power, energy = self.model.contact(elements[:3], elements[3:])
         WRITE_OUTPUTS(self.v, (*force.tolist(), penetration,
                                1.0 if penetration > 0.0 else 0.0, power, energy))

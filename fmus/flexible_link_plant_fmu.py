@@ -10,13 +10,15 @@ run with an error instead of overflowing.
 """
 
 from components.flexible_link import FlexibleLink, FlexibleLinkParameters
-from fmus.block import InvalidValue, all_finite
+from fmus.block import InvalidValue, all_finite, writer
 from fmus.slave import CosimSlave
 
 OUTPUTS = (("theta", "rad", "Hub angle"), ("theta_dot", "rad/s", "Hub angular velocity"),
            ("v_a", "m/s", "Hub arc velocity L theta_dot"),
            ("y", "m", "Tip position L theta + w(L)"), ("v_e", "m/s", "Tip velocity"))
 OUTPUT_NAMES = tuple(name for name, _, _ in OUTPUTS)
+#: Stores :data:`OUTPUT_NAMES` and the energy, in that order, in one assignment.
+WRITE_OUTPUTS = writer(OUTPUT_NAMES + ("energy",))
 
 
 class FlexibleLinkPlant(CosimSlave):
@@ -62,5 +64,5 @@ class FlexibleLinkPlant(CosimSlave):
 
     def compute_outputs(self):
         self.finite_input("tau")
-        self.v.update(zip(OUTPUT_NAMES, self.link.outputs(self.state).tolist()))
-        self.v["energy"] = self.link.energy(self.state)
+        link, state = self.link, self.state
+        WRITE_OUTPUTS(self.v, (*link.outputs(state).tolist(), link.energy(state)))

@@ -12,9 +12,14 @@ the observer runs (the efforts pass unchanged).
 """
 
 from components.passivity import CASE_NUMBERS, TwoPortPassivity
+from fmus.block import writer
 from fmus.slave import CosimSlave
 
 INPUTS = ("v_left", "v_right", "f_left_in", "f_right_in")
+OUTPUTS = ("f_left", "f_right", "E_observed", "E_after_pc", "alpha_left", "alpha_right",
+           "dissipated_left", "dissipated_right", "case")
+#: Stores the values of :data:`OUTPUTS` (in that order) in one assignment.
+WRITE_OUTPUTS = writer(OUTPUTS)
 CAUSALITIES = ("impedance", "admittance")
 
 
@@ -67,16 +72,15 @@ class PassivityTwoPort(CosimSlave):
         self.after = self.before.copy()
         inputs = self.finite_inputs(INPUTS)
         result = self.after.step(*inputs)
-        on = self.v["pc"] == "on"
-        self.v["f_left"] = result.f_left if on else inputs[2]
-        self.v["f_right"] = result.f_right if on else inputs[3]
-        self.v["E_observed"] = result.energy_observed
-        self.v["E_after_pc"] = result.energy_after_pc if on else result.energy_observed
-        self.v["alpha_left"] = result.alpha_left if on else 0.0
-        self.v["alpha_right"] = result.alpha_right if on else 0.0
-        self.v["dissipated_left"] = result.dissipated_left if on else 0.0
-        self.v["dissipated_right"] = result.dissipated_right if on else 0.0
-        self.v["case"] = CASE_NUMBERS[result.case] if on else 1.0
+        if self.v["pc"] == "on":
+            outputs = (result.f_left, result.f_right, result.energy_observed,
+                       result.energy_after_pc, result.alpha_left, result.alpha_right,
+                       result.dissipated_left, result.dissipated_right,
+                       CASE_NUMBERS[result.case])
+        else:  # the observer alone: the efforts pass unchanged, no PC acts
+            outputs = (inputs[2], inputs[3], result.energy_observed, result.energy_observed,
+                       0.0, 0.0, 0.0, 0.0, 1.0)
+        WRITE_OUTPUTS(self.v, outputs)
 
     def advance(self, t, h):
         self.check_sample_time(h, what="PO/PC sample time")
