@@ -211,12 +211,6 @@ def vector_writer(name: str, size: int) -> Callable[[dict, Sequence], None]:
     return writer(vector_names(name, size))
 
 
-@lru_cache(maxsize=None)
-def names_writer(names: tuple) -> Callable[[dict, Sequence], None]:
-    """:func:`writer` of ``names``, kept."""
-    return writer(names)
-
-
 def floats(values) -> list:
     """``values`` (an array or a sequence of numbers) as a list of floats, the same
     numbers (an array of doubles in one call)."""
