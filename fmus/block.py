@@ -135,7 +135,8 @@ BOOKKEEPING = ("v", "time", "_time_known", "_mode", "failure", "_initialized",
 #: state does not hold.
 DECLARATIONS = ("_ranges", "_choices", "_units", "_inputs", "_outputs", "_dependencies",
                 "_starts", "_getters", "_setters", "_real_getters", "_real_setters",
-                "_real_names", "_input_names", "_readers", "_writers", "_output_values",
+                "_real_names", "_input_names", "_readers", "_writers", "_last_get",
+                "_last_set", "_output_values",
                 "_fixed_attributes", "_state_identity")
 
 
@@ -290,6 +291,10 @@ class CosimBlock:
         self._input_names: Dict[int, str] = {}
         self._readers: Dict[tuple, object] = {}
         self._writers: Dict[tuple, object] = {}
+        # The list of the last batched get and set with its reader and writer: a host
+        # repeats its lists, and comparing two short lists is cheaper than a tuple's hash.
+        self._last_get: tuple = (None, None)
+        self._last_set: tuple = (None, None)
         self._mode = INSTANTIATED
         self._time_known = False  # the time of the next step's start is self.time
         self._parameters_changed = True
@@ -730,13 +735,16 @@ class CosimBlock:
         """
         if self._outputs_stale and self.failure is None:
             self._guarded(f"{self.FMI}{self.GET_REAL}", self._refresh)
-        key = tuple(references)
-        read = self._readers.get(key)
-        if read is None:
-            names = [self._real_names.get(reference) for reference in key]
-            read = MIXED if None in names else reader(names)
-            if len(self._readers) < BATCHES_KEPT:
-                self._readers[key] = read
+        last, read = self._last_get
+        if type(references) is not list or references != last:
+            key = tuple(references)
+            read = self._readers.get(key)
+            if read is None:
+                names = [self._real_names.get(reference) for reference in key]
+                read = MIXED if None in names else reader(names)
+                if len(self._readers) < BATCHES_KEPT:
+                    self._readers[key] = read
+            self._last_get = (list(references), read)
         if read is MIXED:
             return self._get_values("real", self.GET_REAL, references, "real")
         return list(read(self.v))
@@ -750,15 +758,18 @@ class CosimBlock:
         a set after terminate, another number of values, a list beyond the
         :data:`BATCHES_KEPT`) takes the general path with its checks.
         """
-        key = tuple(references)
-        write = self._writers.get(key)
-        if write is None:
-            names = [self._input_names.get(reference) for reference in key]
-            kept = len(self._writers) < BATCHES_KEPT  # else the general path
-            write = MIXED if None in names or not names or not kept else writer(names)
-            if kept:
-                self._writers[key] = write
-        if write is MIXED or self._mode == TERMINATED or len(values) != len(key):
+        last, write = self._last_set
+        if type(references) is not list or references != last:
+            key = tuple(references)
+            write = self._writers.get(key)
+            if write is None:
+                names = [self._input_names.get(reference) for reference in key]
+                kept = len(self._writers) < BATCHES_KEPT  # else the general path
+                write = MIXED if None in names or not names or not kept else writer(names)
+                if kept:
+                    self._writers[key] = write
+            self._last_set = (list(references), write)
+        if write is MIXED or self._mode == TERMINATED or len(values) != len(references):
             self._set_values("real", self.SET_REAL, references, values, "real")
             return
         write(self.v, values)
