@@ -222,14 +222,16 @@ def floats(values) -> list:
 
 def all_finite(values: np.ndarray) -> bool:
     """True if every element of the array ``values`` is finite (their sum is, unless one
-    is not or the sum overflows: only then is each looked at)."""
-    return math.isfinite(sum(values.ravel().tolist())) or bool(np.isfinite(values).all())
+    is not or the sum overflows: only then is each looked at; a vector's elements read
+    without the view ``ravel`` makes)."""
+    flat = values if values.ndim == 1 else values.ravel()
+    return math.isfinite(sum(flat.tolist())) or bool(np.isfinite(values).all())
 
 
 def max_abs(values: np.ndarray) -> float:
     """``float(np.max(np.abs(values)))`` of a non-empty array (NaN if an element is), with
-    less work for a small one."""
-    elements = values.ravel().tolist()
+    less work for a small one (as :func:`all_finite` reads the elements)."""
+    elements = (values if values.ndim == 1 else values.ravel()).tolist()
     if math.isfinite(sum(elements)):
         return max(map(abs, elements))
     return float(np.max(np.abs(values)))
