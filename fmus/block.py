@@ -177,9 +177,10 @@ def reader(names: Sequence[str]) -> Callable[[dict], tuple]:
 def writer(names: Sequence[str]) -> Callable[[dict, Sequence], None]:
     """The function ``write(values, elements)`` that stores the ``len(names)`` items of
     ``elements`` under ``names`` in the dict ``values``, the counterpart of :func:`reader`:
-    one generated assignment ``values[name_1], ..., values[name_n], = elements`` (a
-    third of the time of ``values.update(zip(names, elements))``; a later name wins, as
-    there). ``elements`` of another length raise ValueError."""
+    one generated assignment ``values[name_1], ..., values[name_n], = elements`` (less
+    than half the time of ``values.update(zip(names, elements))``: 0.2 against 0.5 us
+    for six; a later name wins, as there). ``elements`` of another length raise
+    ValueError."""
     if len(names) == 0:
         return lambda values, elements: None
     targets = ", ".join(f"values[{name!r}]" for name in names)
