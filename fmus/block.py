@@ -135,7 +135,8 @@ BOOKKEEPING = ("v", "time", "_time_known", "_mode", "failure", "_initialized",
 #: state does not hold.
 DECLARATIONS = ("_ranges", "_choices", "_units", "_inputs", "_outputs", "_dependencies",
                 "_starts", "_getters", "_setters", "_real_getters", "_real_setters",
-                "_real_names", "_input_names", "_readers", "_writers", "_output_values",
+                "_real_names", "_input_names", "_readers", "_writers", "_last_get",
+                "_last_set", "_output_values",
                 "_fixed_attributes", "_state_identity")
 
 
@@ -173,6 +174,21 @@ def reader(names: Sequence[str]) -> Callable[[dict], tuple]:
     return itemgetter(*names)
 
 
+def writer(names: Sequence[str]) -> Callable[[dict, Sequence], None]:
+    """The function ``write(values, elements)`` that stores the ``len(names)`` items of
+    ``elements`` under ``names`` in the dict ``values``, the counterpart of :func:`reader`:
+    one generated assignment ``values[name_1], ..., values[name_n], = elements`` (less
+    than half the time of ``values.update(zip(names, elements))``: 0.2 against 0.5 us
+    for six; a later name wins, as there). ``elements`` of another length raise
+    ValueError."""
+    if len(names) == 0:
+        return lambda values, elements: None
+    targets = ", ".join(f"values[{name!r}]" for name in names)
+    namespace: dict = {}
+    exec(f"def write(values, elements):\n    {targets}, = elements\n", namespace)
+    return namespace["write"]
+
+
 @lru_cache(maxsize=None)
 def vector_reader(name: str, size: int) -> Callable[[dict], tuple]:
     """:func:`reader` of the elements ``name[1..size]``."""
@@ -191,6 +207,12 @@ def names_reader(names: tuple) -> Callable[[dict], tuple]:
     return reader(names)
 
 
+@lru_cache(maxsize=None)
+def vector_writer(name: str, size: int) -> Callable[[dict, Sequence], None]:
+    """:func:`writer` of the elements ``name[1..size]``."""
+    return writer(vector_names(name, size))
+
+
 def floats(values) -> list:
     """``values`` (an array or a sequence of numbers) as a list of floats, the same
     numbers (an array of doubles in one call)."""
@@ -201,14 +223,16 @@ def floats(values) -> list:
 
 def all_finite(values: np.ndarray) -> bool:
     """True if every element of the array ``values`` is finite (their sum is, unless one
-    is not or the sum overflows: only then is each looked at)."""
-    return math.isfinite(sum(values.ravel().tolist())) or bool(np.isfinite(values).all())
+    is not or the sum overflows: only then is each looked at; a vector's elements read
+    without the view ``ravel`` makes)."""
+    flat = values if values.ndim == 1 else values.ravel()
+    return math.isfinite(sum(flat.tolist())) or bool(np.isfinite(values).all())
 
 
 def max_abs(values: np.ndarray) -> float:
     """``float(np.max(np.abs(values)))`` of a non-empty array (NaN if an element is), with
-    less work for a small one."""
-    elements = values.ravel().tolist()
+    less work for a small one (as :func:`all_finite` reads the elements)."""
+    elements = (values if values.ndim == 1 else values.ravel()).tolist()
     if math.isfinite(sum(elements)):
         return max(map(abs, elements))
     return float(np.max(np.abs(values)))
@@ -237,6 +261,15 @@ class CosimBlock:
     FMI = "fmi"
     GET_REAL, SET_REAL = "GetReal", "SetReal"
 
+    #: Whether the class overrides :meth:`advance` and :meth:`stepped` (set for each
+    #: subclass): the step calls neither where it is the base's, which does nothing.
+    _advances = _keeps = False
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        cls._advances = cls.advance is not CosimBlock.advance
+        cls._keeps = cls.stepped is not CosimBlock.stepped
+
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         library = set(vars(self))  # the FMI library's attributes: not part of a state
@@ -261,6 +294,10 @@ class CosimBlock:
         self._input_names: Dict[int, str] = {}
         self._readers: Dict[tuple, object] = {}
         self._writers: Dict[tuple, object] = {}
+        # The list of the last batched get and set with its reader and writer: a host
+        # repeats its lists, and comparing two short lists is cheaper than a tuple's hash.
+        self._last_get: tuple = (None, None)
+        self._last_set: tuple = (None, None)
         self._mode = INSTANTIATED
         self._time_known = False  # the time of the next step's start is self.time
         self._parameters_changed = True
@@ -403,7 +440,7 @@ class CosimBlock:
     def set_vector(self, name: str, values) -> None:
         """Write ``values`` (floats, or an array) to ``name[1..len(values)]`` as floats."""
         values = floats(values)
-        self.v.update(zip(vector_names(name, len(values)), values))
+        vector_writer(name, len(values))(self.v, values)
 
     def check_sample_time(self, h: float, name: str = "dT", what: str = "sample time"):
         """Refuse a communication step ``h`` that differs from the parameter ``name``."""
@@ -424,10 +461,18 @@ class CosimBlock:
     def finite_vectors(self, names: tuple, size: int) -> list:
         """:meth:`finite_input` of each input vector of ``names`` (of ``size`` elements
         each), the elements read and checked at once."""
+        elements = self.finite_vector_elements(names, size)
+        return [np.array(elements[i:i + size]) for i in range(0, len(elements), size)]
+
+    def finite_vector_elements(self, names: tuple, size: int) -> tuple:
+        """The elements of the input vectors ``names`` (of ``size`` elements each), one
+        vector after the other, as floats: :meth:`finite_elements` of each, read and
+        checked at once."""
         elements = vectors_reader(names, size)(self.v)
         if not math.isfinite(sum(elements)):  # one is not (or the sum overflows)
-            return [self.finite_input(name, size) for name in names]
-        return [np.array(elements[i:i + size]) for i in range(0, len(elements), size)]
+            for name in names:
+                self.finite_elements(name, size)  # refuses the first that is not finite
+        return elements
 
     def finite_elements(self, name: str, size: int) -> tuple:
         """The elements of the input vector ``name[1..size]`` as floats, refusing NaN and
@@ -684,44 +729,54 @@ class CosimBlock:
         """The values of the real variables ``references`` (see :meth:`_get_values`).
 
         The batched path of the host's every-step get: the names of a list of value
-        references are looked up once, and its values read in one call; a list with a
-        reference of no real variable in :attr:`v` (FMI 3.0's ``time``, a wrong
-        reference) takes the general path.
+        references are looked up once, and its values read in one call, as they are in
+        :attr:`v` (numbers: the floats the library set, the outputs that passed the
+        finiteness check of :meth:`_evaluate_outputs`; the FMI library reads each with
+        ``PyFloat_AsDouble``, which is ``float()``); a list with a reference of no real
+        variable in :attr:`v` (FMI 3.0's ``time``, a wrong reference) takes the general
+        path.
         """
         if self._outputs_stale and self.failure is None:
             self._guarded(f"{self.FMI}{self.GET_REAL}", self._refresh)
-        key = tuple(references)
-        read = self._readers.get(key)
-        if read is None:
-            names = [self._real_names.get(reference) for reference in key]
-            read = MIXED if None in names else reader(names)
-            if len(self._readers) < BATCHES_KEPT:
-                self._readers[key] = read
+        last, read = self._last_get
+        if type(references) is not list or references != last:
+            key = tuple(references)
+            read = self._readers.get(key)
+            if read is None:
+                names = [self._real_names.get(reference) for reference in key]
+                read = MIXED if None in names else reader(names)
+                if len(self._readers) < BATCHES_KEPT:
+                    self._readers[key] = read
+            self._last_get = (list(references), read)
         if read is MIXED:
             return self._get_values("real", self.GET_REAL, references, "real")
-        return list(map(float, read(self.v)))
+        return list(read(self.v))
 
     def _set_reals(self, references, values) -> None:
         """Set the real parameters or inputs ``references`` (see :meth:`_set_values`).
 
         The batched path of the host's every-step set: a list of value references of
-        inputs only (the names looked up once) is written in one call, as its setters
-        would; anything else (a parameter, a wrong reference, a set after terminate)
-        takes the general path with its checks.
+        inputs only (the names looked up once, kept with their :func:`writer`) is written
+        in one call, as its setters would; anything else (a parameter, a wrong reference,
+        a set after terminate, another number of values, a list beyond the
+        :data:`BATCHES_KEPT`) takes the general path with its checks.
         """
-        key = tuple(references)
-        names = self._writers.get(key)
-        if names is None:
-            names = [self._input_names.get(reference) for reference in key]
-            names = MIXED if None in names or not names else tuple(names)
-            if len(self._writers) < BATCHES_KEPT:
-                self._writers[key] = names
-        if names is MIXED or self._mode == TERMINATED:
+        last, write = self._last_set
+        if type(references) is not list or references != last:
+            key = tuple(references)
+            write = self._writers.get(key)
+            if write is None:
+                names = [self._input_names.get(reference) for reference in key]
+                kept = len(self._writers) < BATCHES_KEPT  # else the general path
+                write = MIXED if None in names or not names or not kept else writer(names)
+                if kept:
+                    self._writers[key] = write
+            self._last_set = (list(references), write)
+        if write is MIXED or self._mode == TERMINATED or len(values) != len(references):
             self._set_values("real", self.SET_REAL, references, values, "real")
             return
-        self.v.update(zip(names, values))
-        if len(values):  # as a setter would: only a value set makes the outputs stale
-            self._outputs_stale = True
+        write(self.v, values)
+        self._outputs_stale = True  # as the setters do
 
     # ------------------------------------------------------------------ step
     def _step_refusal(self, current_time: float, step_size: float) -> Optional[str]:
@@ -761,13 +816,15 @@ class CosimBlock:
         try:  # as _guarded does
             if self._parameters_changed or (self.commits_sample and self._outputs_stale):
                 self._refresh()  # the sample advance commits, from the inputs set last
-            self.advance(current_time, step_size)
+            if self._advances:
+                self.advance(current_time, step_size)
             self.time = current_time + step_size
             self._time_known = True
             if not (self.memoryless and not self._outputs_stale):
                 self._evaluate_outputs()  # else still those of the inputs set last
                 self._outputs_stale = False
-            self.stepped()
+            if self._keeps:
+                self.stepped()
         except Exception as error:  # any failure must stay inside the FMU (see module doc)
             self._fail(self._step_call(current_time), error)
             return False
