@@ -14,6 +14,8 @@ zero length, where ``zeta2 = 0`` is a drive singularity); ``out_of_stroke`` is 1
 leg is outside its stroke, and with ``stroke_error = on`` the step that takes a leg out of
 it fails instead (the state of the step is not taken).
 """
+import math
+
 import numpy as np
 
 from components.closed_chain.forward_dynamics import ConstrainedDynamics
@@ -25,9 +27,18 @@ from fmus.slave import CosimSlave
 
 
 ACTUATORS = tuple(ACTUATOR_UNITS)
-#: Every joint output and its rate at zero (a mechanism sets the ones it has).
-JOINTS_AT_ZERO = dict.fromkeys(tuple(JOINT_UNITS) + rate_names(tuple(JOINT_UNITS)), 0.0)
+JOINTS = tuple(JOINT_UNITS)
 TASK, TASK_RATES = ("x_P", "y_P", "phi_P"), ("v_xP", "v_yP", "omega_P")
+MEASURED = ("closure_residual", "det_A", "singularity_angle", "out_of_stroke")
+
+
+def output_names(mech) -> tuple:
+    """Every output, in the order of :meth:`ClosedChainPlant.compute_outputs`' values:
+    the mechanism's joints and rates, the other joints and rates (zero), the task pose
+    and velocity, and :data:`MEASURED`."""
+    unused = tuple(name for name in JOINTS if name not in mech.joint_names)
+    return (mech.joint_names + rate_names(mech.joint_names) + unused + rate_names(unused)
+            + TASK + TASK_RATES + MEASURED)
 
 
 class ClosedChainPlant(CosimSlave):
@@ -68,48 +79,61 @@ class ClosedChainPlant(CosimSlave):
         self.mechanism = None
         self.dynamics = None
         self.eta = self.eta_d = None
+        # Of the state (eta, eta_d): the joints and rates as floats and the legs outside
+        # their stroke (what the step found; compute_outputs reports them).
+        self.joints = None
+        # Per mechanism: the output names and the names of the force inputs and rates.
+        self.output_order = self.force_inputs = None
 
     def build_component(self):
-        self.mechanism = build_mechanism(self)
-        self.dynamics = ConstrainedDynamics(self.mechanism)
-        n_task = len(self.mechanism.task_names)
+        self.mechanism = mech = build_mechanism(self)
+        self.dynamics = ConstrainedDynamics(mech)
+        n_task = len(mech.task_names)
         x0 = np.array([self.v[f"x0[{i + 1}]"] for i in range(n_task)])
-        self.eta = self.mechanism.inverse_kinematics(x0)[0]
+        self.eta = mech.inverse_kinematics(x0)[0]
         self.eta_d = np.zeros_like(self.eta)
-
-    def _actuator_inputs(self):
-        names = self.mechanism.actuator_names
-        return np.array(self.finite_inputs(names)), np.array(self.finite_inputs(rate_names(names)))
+        self.joints = (self.eta.tolist(), self.eta_d.tolist(), mech.stroke_violations(self.eta))
+        self.output_order = output_names(mech)
+        self.force_inputs = mech.actuator_names + rate_names(mech.actuator_names)
 
     def advance(self, t, h):
-        force, rate = self._actuator_inputs()
-        eta, eta_d = self.dynamics.step(self.eta, self.eta_d, t, h, force, rate,
-                                        substeps=self.v["substeps"])
-        if not (all_finite(eta) and all_finite(eta_d)) or \
-                max_abs(eta_d) > self.v["max_speed"]:
+        mech, n = self.mechanism, self.mechanism.n_actuators
+        inputs = self.finite_inputs(self.force_inputs)  # the forces, then their rates
+        force = np.array(inputs[:n])
+        eta, eta_d = self.dynamics.step(self.eta, self.eta_d, t, h, force,
+                                        np.array(inputs[n:]), substeps=self.v["substeps"])
+        positions, rates = eta.tolist(), eta_d.tolist()
+        max_speed = self.v["max_speed"]
+        # All finite if their sum is (else, or if it overflows, each is looked at).
+        if math.isfinite(sum(positions) + sum(rates)):
+            diverged = max(map(abs, rates)) > max_speed
+        else:
+            diverged = not (all_finite(eta) and all_finite(eta_d)) or max_abs(eta_d) > max_speed
+        if diverged:
             raise InvalidValue(
                 f"the motion diverged in the step from t = {t:.6g} s (joint rates "
-                f"{np.round(eta_d, 3).tolist()} exceed max_speed = {self.v['max_speed']:g}); "
-                f"actuator forces {dict(zip(self.mechanism.actuator_names, force.tolist()))}")
-        outside = self.mechanism.stroke_violations(eta)
+                f"{np.round(eta_d, 3).tolist()} exceed max_speed = {max_speed:g}); "
+                f"actuator forces {dict(zip(mech.actuator_names, force.tolist()))}")
+        outside = mech.stroke_violations(eta)
         if outside and self.v["stroke_error"] == "on":
             raise InvalidValue(
                 f"leg {', '.join(f'{name} = {value:.6g} m' for name, value, _, _ in outside)} "
                 f"left its stroke {outside[0][2]:g} < zeta <= {outside[0][3]:g} m in the step "
                 f"from t = {t:.6g} s (stroke_error = on); actuator forces "
-                f"{dict(zip(self.mechanism.actuator_names, force.tolist()))}")
-        self.eta, self.eta_d = eta, eta_d
+                f"{dict(zip(mech.actuator_names, force.tolist()))}")
+        self.eta, self.eta_d, self.joints = eta, eta_d, (positions, rates, outside)
 
     def compute_outputs(self):
-        mech, eta, eta_d, values = self.mechanism, self.eta, self.eta_d, self.v
+        mech, eta = self.mechanism, self.eta
         self.finite_inputs(ACTUATORS)
-        values.update(JOINTS_AT_ZERO)
-        values.update(zip(mech.joint_names, eta.tolist()))
-        values.update(zip(rate_names(mech.joint_names), eta_d.tolist()))
-        x, v = mech.task(eta).tolist(), (mech.gamma_p(eta) @ eta_d).tolist()
-        values.update(zip(TASK, x + [0.0] * (3 - len(x))))
-        values.update(zip(TASK_RATES, v + [0.0] * (3 - len(v))))
-        self.v["closure_residual"] = max_abs(mech.closure(eta))
-        self.v["det_A"] = mech.det_a(eta)
-        self.v["singularity_angle"] = float(mech.singularity_angle(eta))
-        self.v["out_of_stroke"] = 1.0 if mech.stroke_violations(eta) else 0.0
+        positions, rates, outside = self.joints
+        jacobian = mech.jacobian(eta)
+        x = mech.task(eta).tolist()
+        v = (mech.gamma_p(eta, jacobian) @ self.eta_d).tolist()
+        unused = [0.0] * (len(JOINTS) - len(positions))
+        padding = [0.0] * (3 - len(x))
+        self.v.update(zip(self.output_order, positions + rates + unused + unused + x + padding
+                          + v + padding + [max_abs(mech.closure(eta)),
+                                           mech.det_a(eta, jacobian),
+                                           float(mech.singularity_angle(eta)),
+                                           1.0 if outside else 0.0]))

@@ -48,6 +48,7 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Dict, List, Tuple
 
 import numpy as np
@@ -181,12 +182,15 @@ class ClosedChainMechanism(ABC):
         """Gravitational potential energy [J]."""
 
     # ------------------------------------------------------------------ common
-    def gamma_p(self, eta) -> np.ndarray:
-        return self.jacobian(eta)[: self.n_actuators]
+    # The methods below that take ``jacobian`` use it as ``J(eta)`` when given (a caller
+    # that evaluated ``J`` at ``eta`` already), instead of evaluating it again.
+    def gamma_p(self, eta, jacobian=None) -> np.ndarray:
+        """``Gamma_P``: the first ``n`` rows of ``J``."""
+        return (self.jacobian(eta) if jacobian is None else jacobian)[: self.n_actuators]
 
-    def closure_jacobian(self, eta) -> np.ndarray:
-        """``G``."""
-        return self.jacobian(eta)[self.n_actuators:]
+    def closure_jacobian(self, eta, jacobian=None) -> np.ndarray:
+        """``G``: the last ``m`` rows of ``J``."""
+        return (self.jacobian(eta) if jacobian is None else jacobian)[self.n_actuators:]
 
     def selection(self) -> np.ndarray:
         """``Z`` (``n x N``)."""
@@ -194,12 +198,19 @@ class ClosedChainMechanism(ABC):
         z[np.arange(self.n_actuators), list(self.actuated)] = 1.0
         return z
 
-    def force_matrix(self, eta) -> np.ndarray:
-        """``A^T = [Z^T  G^T]`` (eq. 8)."""
-        return np.hstack([self.selection().T, self.closure_jacobian(eta).T])
+    @cached_property
+    def _selection_transposed(self) -> np.ndarray:
+        """``Z^T``, a constant of the mechanism (made once)."""
+        return self.selection().T
 
-    def det_a(self, eta) -> float:
-        return float(np.linalg.det(self.force_matrix(eta)))
+    def force_matrix(self, eta, jacobian=None) -> np.ndarray:
+        """``A^T = [Z^T  G^T]`` (eq. 8)."""
+        return np.concatenate((self._selection_transposed,
+                               self.closure_jacobian(eta, jacobian).T), axis=1)
+
+    def det_a(self, eta, jacobian=None) -> float:
+        """``det A`` (of :meth:`force_matrix`)."""
+        return float(np.linalg.det(self.force_matrix(eta, jacobian)))
 
     def singular_conditions(self, eta, tolerance: float) -> np.ndarray:
         """Which drive singularities are detected at ``eta``: ``|mu_i| <= sin(tolerance)``

@@ -214,11 +214,14 @@ def _surface(block, u, h):
 
 def _line(block, u, h):
     trajectory, meter = block.trajectory, block.meter
+    evaluated = [block.evaluated_at, block.motion[0]]  # the time and x_d evaluated last
 
     def step(t):
-        x_d, v_d, a_d, j_d = trajectory.along(trajectory.profile.evaluate(t))
+        x_before = evaluated[1] if evaluated[0] == t != 0.0 else trajectory.position(t)
+        x_d, v_d, a_d, j_d = trajectory.along(trajectory.profile.evaluate(t + h))
+        meter.advance(u["f_fb"], x_before, x_d)
         meter.power(u["f_fb"], v_d)
-        meter.advance(u["f_fb"], trajectory.position(t), trajectory.position(t + h))
+        evaluated[:] = t + h, x_d
     return step
 
 
@@ -232,8 +235,9 @@ def _closed_chain_plant(block, u, h):
         eta, eta_d = dynamics.step(state[0], state[1], t, h, force, rate, substeps=substeps)
         mech.stroke_violations(eta)
         state[:] = eta, eta_d
-        mech.task(eta), mech.gamma_p(eta) @ eta_d, mech.closure(eta), mech.det_a(eta)
-        mech.singularity_angle(eta), mech.stroke_violations(eta)
+        jacobian = mech.jacobian(eta)
+        mech.task(eta), mech.gamma_p(eta, jacobian) @ eta_d, mech.closure(eta)
+        mech.det_a(eta, jacobian), mech.singularity_angle(eta)
     return step
 
 
