@@ -15,7 +15,9 @@ from fmus.slave import CosimSlave
 CUBIC, TRAPEZOIDAL, POLYNOMIAL = 1, 2, 3
 COEFFICIENT_UNITS = ["m", "m/s", "m/s2", "m/s3", "m/s4", "m/s5", "m/s6"]
 COORDINATES = 3
-MOTION = sum((vector_names(name, COORDINATES) for name in ("x_d", "v_d", "a_d", "j_d")), ())
+#: The outputs, in the order of :meth:`LineTrajectory.compute_outputs`' values.
+OUTPUTS = sum((vector_names(name, COORDINATES) for name in ("x_d", "v_d", "a_d", "j_d")),
+              ()) + ("s", "s_dot", "virtual_power", "virtual_energy")
 
 
 class LineTrajectory(CosimSlave):
@@ -51,7 +53,9 @@ class LineTrajectory(CosimSlave):
                     "Energy delivered by the source: integral of f_fb . v_d (f_fb held)")
         self.trajectory = None
         self.meter = None
-        self.evaluated_at = self.v_d = None
+        # The motion at the time evaluated_at: x_d, v_d and the values of the motion
+        # outputs (x_d .. j_d, s, s_dot), evaluated once per instant.
+        self.evaluated_at = self.motion = None
 
     def build_component(self):
         kind = self.v["profile"]
@@ -67,23 +71,29 @@ class LineTrajectory(CosimSlave):
         self.trajectory = LineModel(self.vector("x_start", COORDINATES),
                                     self.vector("direction", COORDINATES), profile)
         self.meter = VirtualEnergyMeter(COORDINATES)
-        self.evaluated_at = None
+        self.evaluated_at = self.motion = None
+
+    def _motion_at(self, t):
+        """:attr:`motion` at ``t``; the trajectory depends on time alone, so it is
+        evaluated once per instant, however often a new f_fb asks for the virtual power
+        (and the step's end, where the step needs ``x_d``, is where the outputs are)."""
+        if self.evaluated_at != t:
+            path = self.trajectory.profile.evaluate(t)
+            x_d, v_d, a_d, j_d = self.trajectory.along(path)
+            self.motion = (x_d, v_d, x_d.tolist() + v_d.tolist() + a_d.tolist() + j_d.tolist()
+                           + [float(path[0]), float(path[1])])  # float arrays
+            self.evaluated_at = t
+        return self.motion
 
     def compute_outputs(self):
-        # The trajectory depends on time alone: evaluated once per instant, however often
-        # a new f_fb asks for the virtual power.
-        if self.evaluated_at != self.time:
-            path = self.trajectory.profile.evaluate(self.time)
-            x_d, self.v_d, a_d, j_d = self.trajectory.along(path)
-            self.v.update(zip(MOTION, [*x_d.tolist(), *self.v_d.tolist(), *a_d.tolist(),
-                                       *j_d.tolist()]))  # float arrays
-            self.v["s"], self.v["s_dot"] = float(path[0]), float(path[1])
-            self.evaluated_at = self.time
-        self.v["virtual_power"] = self.meter.power(self.finite_input("f_fb", COORDINATES),
-                                                   self.v_d)
-        self.v["virtual_energy"] = self.meter.energy
+        _, v_d, values = self._motion_at(self.time)
+        power = self.meter.power(self.finite_input("f_fb", COORDINATES), v_d)
+        self.v.update(zip(OUTPUTS, values + [power, self.meter.energy]))
 
     def advance(self, t, h):
-        x_before = self.trajectory.position(t)
-        x_after = self.trajectory.position(t + h)
+        # x_d at t: the one evaluated there (the end of the last step) if t is that time
+        # (not at t = 0, where it might have been evaluated at -0.0)
+        x_before = (self.motion[0] if self.evaluated_at == t != 0.0
+                    else self.trajectory.position(t))
+        x_after = self._motion_at(t + h)[0]
         self.meter.advance(self.finite_input("f_fb", COORDINATES), x_before, x_after)
