@@ -22,20 +22,33 @@ five-bar: ``[1]`` is ``sin(theta1 + theta3 - theta2 - theta4) = 0`` (the band ha
 stretched alignment), ``[2]`` stays 0. A flag with ``in_band = 0`` is a singularity the
 modified equation does not cover.
 """
+import math
+
 import numpy as np
 
 from components.closed_chain.inverse_dynamics import inverse_dynamics
 from fmus.closed_chain_ports import (ACTUATOR_UNITS, SINGULARITY_COUNT, build_mechanism,
                                      declare_actuator_ports, declare_mechanism_parameters,
                                      declare_singularity_ports, rate_names)
-from fmus.block import InvalidValue, all_finite, vector_names
+from fmus.block import InvalidValue, all_finite, vector_names, vectors_reader
 from fmus.slave import CosimSlave
 
 DESIRED = (("x_d", "m"), ("v_d", "m/s"), ("a_d", "m/s2"), ("j_d", "m/s3"))
-#: Every actuator output and its rate at zero (a mechanism sets the ones it has).
-ACTUATORS_AT_ZERO = dict.fromkeys(tuple(ACTUATOR_UNITS) + rate_names(tuple(ACTUATOR_UNITS)), 0.0)
+DESIRED_NAMES = tuple(name for name, _ in DESIRED)
+ACTUATORS = tuple(ACTUATOR_UNITS)
+SOLVED = ("lambda[1]", "lambda[2]", "singularity_angle", "in_band", "consistency_residual",
+          "condition_number")
 SINGULAR = vector_names("singular", SINGULARITY_COUNT)
 MEASURES = vector_names("singularity_measure", SINGULARITY_COUNT)
+
+
+def output_names(mech) -> tuple:
+    """Every output, in the order of :meth:`SingularityRobustID.compute_outputs`' values:
+    the mechanism's actuator forces and rates, the other actuators' (zero), :data:`SOLVED`,
+    :data:`SINGULAR` and :data:`MEASURES`."""
+    unused = tuple(name for name in ACTUATORS if name not in mech.actuator_names)
+    return (mech.actuator_names + rate_names(mech.actuator_names) + unused + rate_names(unused)
+            + SOLVED + SINGULAR + MEASURES)
 
 
 class SingularityRobustID(CosimSlave):
@@ -74,24 +87,36 @@ class SingularityRobustID(CosimSlave):
         declare_singularity_ports(self, depends_on=("x_d",))
         self.mechanism = None
         self.guess = self.solution = None
+        self.output_order = None  # per mechanism: the output names (output_names)
 
     def build_component(self):
         self.mechanism = build_mechanism(self)
         self.guess = self.solution = None
+        self.output_order = output_names(self.mechanism)
 
-    def _task(self, name):
-        value = self.finite_elements(name, 2)
+    def _desired_motion(self) -> np.ndarray:
+        """The inputs x_d, v_d, a_d, j_d as the rows of the task motion (the 2-RPR's with
+        the platform orientation phi, its rates zero), refusing NaN and Inf."""
+        x = vectors_reader(DESIRED_NAMES, 2)(self.v)
+        if not math.isfinite(sum(x)):  # one is not (or the sum overflows)
+            self.finite_vectors(DESIRED_NAMES, 2)  # refuses the first that is not finite
         if len(self.mechanism.task_names) == 3:
-            return np.array(value + (self.v["phi"] if name == "x_d" else 0.0,))
-        return np.array(value)
+            x = (x[0], x[1], self.v["phi"], x[2], x[3], 0.0, x[4], x[5], 0.0, x[6], x[7], 0.0)
+        return np.array(x).reshape(len(DESIRED), -1)
 
     def compute_outputs(self):
         mech = self.mechanism
-        motion = mech.inverse_kinematics(*(self._task(n) for n, _ in DESIRED), guess=self.guess)
+        motion = mech.inverse_kinematics(*self._desired_motion(), guess=self.guess)
         result = inverse_dynamics(mech, *motion, eps=self.v["eps"], mode=self.v["mode"])
         limit = self.v["force_limit"]
-        if not (all_finite(result.T) and all_finite(result.lambda_)) or \
-                max(map(abs, result.T.tolist())) > limit:
+        T, lambda_ = result.T.tolist(), result.lambda_.tolist()
+        # All finite if their sum is (else, or if it overflows, each is looked at).
+        if math.isfinite(sum(T) + sum(lambda_)):
+            refused = max(map(abs, T)) > limit
+        else:
+            refused = not (all_finite(result.T) and all_finite(result.lambda_)) or \
+                max(map(abs, T)) > limit
+        if refused:
             forces = dict(zip(mech.actuator_names, result.T))
             worst = max(forces, key=lambda n: abs(forces[n]))
             detected = [s.condition for s, flag in zip(mech.drive_singularities, result.singular)
@@ -106,19 +131,14 @@ class SingularityRobustID(CosimSlave):
                 f"{result.consistency_residual:.4g}): the trajectory violates the "
                 f"consistency condition {where}")
         self.solution = motion[0]  # pending: a get changes no state
-        values = self.v
-        values.update(ACTUATORS_AT_ZERO)
-        values.update(zip(mech.actuator_names, result.T.tolist()))
-        values.update(zip(rate_names(mech.actuator_names), result.T_dot.tolist()))
-        values.update(zip(vector_names("lambda", 2), result.lambda_[:2].tolist()))
-        values["singularity_angle"] = result.singularity_angle
-        values["in_band"] = 1.0 if result.in_band else 0.0
-        values["consistency_residual"] = result.consistency_residual
-        values["condition_number"] = min(result.condition_number, 1e300)
-        for i in range(SINGULARITY_COUNT):
-            measured = i < len(result.singular)
-            values[SINGULAR[i]] = 1.0 if measured and result.singular[i] else 0.0
-            values[MEASURES[i]] = result.singularity_measures[i] if measured else 0.0
+        unused = [0.0] * (len(ACTUATORS) - len(T))
+        unmeasured = [0.0] * (SINGULARITY_COUNT - len(result.singular))
+        self.v.update(zip(self.output_order, T + result.T_dot.tolist() + unused + unused
+                          + lambda_[:2]
+                          + [result.singularity_angle, 1.0 if result.in_band else 0.0,
+                             result.consistency_residual, min(result.condition_number, 1e300)]
+                          + [1.0 if flag else 0.0 for flag in result.singular] + unmeasured
+                          + list(result.singularity_measures) + unmeasured))
 
     def stepped(self):
         self.guess = self.solution  # follow the branch of the motion, not of start values
