@@ -205,8 +205,7 @@ class ClosedChainMechanism(ABC):
 
     def force_matrix(self, eta, jacobian=None) -> np.ndarray:
         """``A^T = [Z^T  G^T]`` (eq. 8)."""
-        return np.concatenate((self._selection_transposed,
-                               self.closure_jacobian(eta, jacobian).T), axis=1)
+        return np.hstack([self._selection_transposed, self.closure_jacobian(eta, jacobian).T])
 
     def det_a(self, eta, jacobian=None) -> float:
         """``det A`` (of :meth:`force_matrix`)."""
