@@ -99,9 +99,9 @@ class ClosedChainPlant(CosimSlave):
     def advance(self, t, h):
         mech, n = self.mechanism, self.mechanism.n_actuators
         inputs = self.finite_inputs(self.force_inputs)  # the forces, then their rates
-        force = np.array(inputs[:n])
-        eta, eta_d = self.dynamics.step(self.eta, self.eta_d, t, h, force,
-                                        np.array(inputs[n:]), substeps=self.v["substeps"])
+        force = inputs[:n]
+        eta, eta_d = self.dynamics.step(self.eta, self.eta_d, t, h, force, inputs[n:],
+                                        substeps=self.v["substeps"])
         positions, rates = eta.tolist(), eta_d.tolist()
         max_speed = self.v["max_speed"]
         # All finite if their sum is (else, or if it overflows, each is looked at).
@@ -113,14 +113,14 @@ class ClosedChainPlant(CosimSlave):
             raise InvalidValue(
                 f"the motion diverged in the step from t = {t:.6g} s (joint rates "
                 f"{np.round(eta_d, 3).tolist()} exceed max_speed = {max_speed:g}); "
-                f"actuator forces {dict(zip(mech.actuator_names, force.tolist()))}")
+                f"actuator forces {dict(zip(mech.actuator_names, force))}")
         outside = mech.stroke_violations(eta)
         if outside and self.v["stroke_error"] == "on":
             raise InvalidValue(
                 f"leg {', '.join(f'{name} = {value:.6g} m' for name, value, _, _ in outside)} "
                 f"left its stroke {outside[0][2]:g} < zeta <= {outside[0][3]:g} m in the step "
                 f"from t = {t:.6g} s (stroke_error = on); actuator forces "
-                f"{dict(zip(mech.actuator_names, force.tolist()))}")
+                f"{dict(zip(mech.actuator_names, force))}")
         self.eta, self.eta_d, self.joints = eta, eta_d, (positions, rates, outside)
 
     def compute_outputs(self):

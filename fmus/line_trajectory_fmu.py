@@ -53,8 +53,8 @@ class LineTrajectory(CosimSlave):
                     "Energy delivered by the source: integral of f_fb . v_d (f_fb held)")
         self.trajectory = None
         self.meter = None
-        # The motion at the time evaluated_at: x_d, v_d and the values of the motion
-        # outputs (x_d .. j_d, s, s_dot), evaluated once per instant.
+        # The motion at the time evaluated_at (x_d, v_d, a_d, j_d and the path values),
+        # evaluated once per instant.
         self.evaluated_at = self.motion = None
 
     def build_component(self):
@@ -79,16 +79,16 @@ class LineTrajectory(CosimSlave):
         (and the step's end, where the step needs ``x_d``, is where the outputs are)."""
         if self.evaluated_at != t:
             path = self.trajectory.profile.evaluate(t)
-            x_d, v_d, a_d, j_d = self.trajectory.along(path)
-            self.motion = (x_d, v_d, x_d.tolist() + v_d.tolist() + a_d.tolist() + j_d.tolist()
-                           + [float(path[0]), float(path[1])])  # float arrays
+            self.motion = (*self.trajectory.along(path), path)
             self.evaluated_at = t
         return self.motion
 
     def compute_outputs(self):
-        _, v_d, values = self._motion_at(self.time)
-        power = self.meter.power(self.finite_input("f_fb", COORDINATES), v_d)
-        self.v.update(zip(OUTPUTS, values + [power, self.meter.energy]))
+        x_d, v_d, a_d, j_d, path = self._motion_at(self.time)
+        power = self.meter.power(self.finite_elements("f_fb", COORDINATES), v_d)
+        self.v.update(zip(OUTPUTS, [*x_d.tolist(), *v_d.tolist(), *a_d.tolist(), *j_d.tolist(),
+                                    float(path[0]), float(path[1]), power,
+                                    self.meter.energy]))  # float arrays
 
     def advance(self, t, h):
         # x_d at t: the one evaluated there (the end of the last step) if t is that time
@@ -96,4 +96,4 @@ class LineTrajectory(CosimSlave):
         x_before = (self.motion[0] if self.evaluated_at == t != 0.0
                     else self.trajectory.position(t))
         x_after = self._motion_at(t + h)[0]
-        self.meter.advance(self.finite_input("f_fb", COORDINATES), x_before, x_after)
+        self.meter.advance(self.finite_elements("f_fb", COORDINATES), x_before, x_after)
