@@ -91,8 +91,8 @@ class LineTrajectory(CosimSlave):
                                     self.meter.energy]))  # float arrays
 
     def advance(self, t, h):
-        # x_d at t: the one evaluated there (the end of the last step) if t is that time
-        # (not at t = 0, where it might have been evaluated at -0.0)
+        # x_d at t: the one evaluated at the end of the last step if t is that time (not
+        # at t = 0, where the host's 0.0 or -0.0 may not be the zero evaluated)
         x_before = (self.motion[0] if self.evaluated_at == t != 0.0
                     else self.trajectory.position(t))
         x_after = self._motion_at(t + h)[0]
