@@ -225,6 +225,44 @@ class ControllerOutput:
     condition_number: float
 
 
+@dataclass(frozen=True)
+class Measurement:
+    """The state-independent part of a sample (:meth:`PassivityForceController.measure`):
+    the checked inputs and what the kinematics and the link terms make of them. The
+    outputs sampled from it share its arrays (``Dx``, ``Df``, ``r_dot``, ``x``,
+    ``x_dot``).
+
+    Attributes
+    ----------
+    q, q_dot, f : the joint positions, velocities and the measured force (3,).
+    J, J_dot : ``J(q)`` and ``J_dot(q, q_dot)`` (3, 3).
+    x, x_dot : end-effector position [m] and velocity [m/s] from the kinematics.
+    Dx, Df : position error ``x - x_d`` [m] and force error ``f - f_d`` [N].
+    r_motion : ``x_d_dot - lambda1 Dx``, the part of ``r`` (23) without the integral.
+    r_dot : reference acceleration (24) [m/s^2].
+    B, C, g : the link terms ``B0(q)``, ``C0(q, q_dot)``, ``g0(q)``.
+    J_T_f : ``J^T f`` [N m].
+    condition_number : 2-norm condition number of ``J(q)``.
+    """
+
+    q: np.ndarray
+    q_dot: np.ndarray
+    f: np.ndarray
+    J: np.ndarray
+    J_dot: np.ndarray
+    x: np.ndarray
+    x_dot: np.ndarray
+    Dx: np.ndarray
+    Df: np.ndarray
+    r_motion: np.ndarray
+    r_dot: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    g: np.ndarray
+    J_T_f: np.ndarray
+    condition_number: float
+
+
 class PassivityForceController:
     """Sampled passivity-based parallel force/position controller (eqs. 5, 9, 10, 22-24).
 
@@ -373,14 +411,37 @@ class PassivityForceController:
             For non-finite or ill-shaped inputs (naming them), or if ``cond(J(q))``
             exceeds :attr:`max_condition_number`.
         """
-        q = finite_vector(q, "joint positions q", 3, "rad")
-        q_dot = finite_vector(q_dot, "joint velocities q_dot", 3, "rad/s")
-        f = finite_vector(f_measured, "measured force f_measured", 3, "N")
-        x_d = finite_vector(x_d, "desired position x_d", 3, "m")
-        x_d_dot = finite_vector(x_d_dot, "desired velocity x_d_dot", 3, "m/s")
-        x_d_ddot = finite_vector(x_d_ddot, "desired acceleration x_d_ddot", 3, "m/s^2")
-        fd = self.fd if fd is None else real_number(fd, "desired force fd", "N")
-        state = self.state if state is None else state
+        return self.sample(self.measure(q, q_dot, f_measured, x_d, x_d_dot, x_d_ddot, fd),
+                           state)
+
+    def measure(self, q, q_dot, f_measured, x_d, x_d_dot, x_d_ddot, fd=None,
+                checked=False):
+        """The part of a sample that does not depend on the controller state: the
+        kinematics at ``q``, the errors ``Dx`` and ``Df``, ``r_dot`` (24) and the link
+        terms, from the inputs of :meth:`evaluate` (checked as it does, refusing a pose
+        with ``cond(J(q))`` above :attr:`max_condition_number`).
+
+        ``checked=True`` takes inputs already checked (an FMU's checked inputs): float
+        arrays of shape (3,), finite, and a finite float ``fd``; they are not checked
+        again. :meth:`sample` computes a sample from the result, from any state: the two
+        samples of one measurement (the FMU's sample at ``t``, then its outputs at
+        ``t + h`` from the committed state, the inputs held) share this work.
+
+        Returns
+        -------
+        Measurement
+        """
+        if not checked:
+            q = finite_vector(q, "joint positions q", 3, "rad")
+            q_dot = finite_vector(q_dot, "joint velocities q_dot", 3, "rad/s")
+            f_measured = finite_vector(f_measured, "measured force f_measured", 3, "N")
+            x_d = finite_vector(x_d, "desired position x_d", 3, "m")
+            x_d_dot = finite_vector(x_d_dot, "desired velocity x_d_dot", 3, "m/s")
+            x_d_ddot = finite_vector(x_d_ddot, "desired acceleration x_d_ddot", 3, "m/s^2")
+            fd = self.fd if fd is None else real_number(fd, "desired force fd", "N")
+        elif fd is None:
+            fd = self.fd
+        f = f_measured
 
         J = np.asarray(self.arm.jacobian(q), dtype=float)
         condition = float(np.linalg.cond(J))
@@ -396,20 +457,37 @@ class PassivityForceController:
         Dx = x - x_d
         Dx_dot = x_dot - x_d_dot
         Df = f - fd * self.normal
+        links = self.links
+        return Measurement(
+            q=q, q_dot=q_dot, f=f, J=J, J_dot=J_dot, x=x, x_dot=x_dot, Dx=Dx, Df=Df,
+            r_motion=x_d_dot - self.lambda1 * Dx,
+            r_dot=x_d_ddot - self.lambda1 * Dx_dot - self.lambda2 * Df,            # (24)
+            B=links.mass_matrix(q), C=links.coriolis_matrix(q, q_dot), g=links.gravity(q),
+            J_T_f=J.T @ f, condition_number=condition)
+
+    def sample(self, measurement, state=None):
+        """One sample from a :meth:`measure` result and ``state`` (default: the current
+        state), without changing the controller: :meth:`evaluate`'s output and next
+        state (eqs. 23, 10, 5, 9, 22 and the rectangle rule of the module docstring).
+
+        Returns
+        -------
+        (ControllerOutput, ControllerState)
+        """
+        m = measurement
+        state = self.state if state is None else state
+        J, q, q_dot = m.J, m.q, m.q_dot
         I = state.force_integral
-        r = x_d_dot - self.lambda1 * Dx - self.lambda2 * I                       # (23)
-        r_dot = x_d_ddot - self.lambda1 * Dx_dot - self.lambda2 * Df             # (24)
-        e = x_dot - r
+        r = m.r_motion - self.lambda2 * I                                        # (23)
+        e = m.x_dot - r
         q_r_dot = np.linalg.solve(J, r)                                          # (10)
-        q_r_ddot = np.linalg.solve(J, r_dot - J_dot @ q_r_dot)
+        q_r_ddot = np.linalg.solve(J, m.r_dot - m.J_dot @ q_r_dot)
         s = q_dot - q_r_dot
 
-        links = self.links
         theta_hat = state.theta_hat
         Y = np.asarray(self.arm.payload_regressor(q, q_dot, q_r_dot, q_r_ddot), dtype=float)
-        tau = (links.mass_matrix(q) @ q_r_ddot + links.coriolis_matrix(q, q_dot) @ q_r_dot
-               + links.gravity(q) + Y @ theta_hat
-               - J.T @ (self.kD * e) + J.T @ f)
+        tau = (m.B @ q_r_ddot + m.C @ q_r_dot + m.g + Y @ theta_hat
+               - J.T @ (self.kD * e) + m.J_T_f)
         if self.friction == "reference":
             tau = tau + self._friction_model(q_r_dot)
         elif self.friction == "measured":
@@ -418,11 +496,11 @@ class PassivityForceController:
         next_theta = theta_hat
         if self.payload_mode == "adaptive":
             next_theta = theta_hat - self.dT * (self.Gamma_inv @ (Y.T @ s))      # (22)
-        next_state = ControllerState(I + self.dT * Df, next_theta, state.samples + 1)
+        next_state = ControllerState(I + self.dT * m.Df, next_theta, state.samples + 1)
         output = ControllerOutput(
-            tau=tau, e=e, theta_hat=theta_hat.copy(), Dx=Dx, Df=Df, r=r, r_dot=r_dot, s=s,
-            q_r_dot=q_r_dot, q_r_ddot=q_r_ddot, x=x, x_dot=x_dot,
-            force_integral=I.copy(), condition_number=condition)
+            tau=tau, e=e, theta_hat=theta_hat.copy(), Dx=m.Dx, Df=m.Df, r=r, r_dot=m.r_dot,
+            s=s, q_r_dot=q_r_dot, q_r_ddot=q_r_ddot, x=m.x, x_dot=m.x_dot,
+            force_integral=I.copy(), condition_number=m.condition_number)
         return output, next_state
 
     def step(self, q, q_dot, f_measured, x_d, x_d_dot, x_d_ddot, fd=None):

@@ -8,11 +8,14 @@ parameters; the arm starts at rest with the end effector at ``x0`` (elbow up). E
 communication step is integrated with ``substeps`` RK4 sub-steps (more when the
 regularised static friction needs them).
 """
-import numpy as np
-
 from components.arm import AnthropomorphicArm as ArmModel
 from components.arm import ArmParameters, Payload
+from fmus.block import vector_names
 from fmus.slave import CosimSlave
+
+#: The outputs, in the order compute_outputs writes them.
+OUTPUTS = sum((vector_names(name, 3) for name in ("q", "q_dot", "x", "v")),
+              ()) + ("condition_number",)
 
 
 class AnthropomorphicArm(CosimSlave):
@@ -52,19 +55,17 @@ class AnthropomorphicArm(CosimSlave):
                           tuple(self.vector("payload_inertia", 3)))
         self.arm = ArmModel(parameters, payload)
         try:
-            self.q = self.arm.inverse_kinematics(self.vector("x0", 3))
+            self.q = tuple(self.arm.inverse_kinematics(self.vector("x0", 3)).tolist())
         except ValueError as error:
             raise ValueError(f"parameter x0: {error}") from None
-        self.q_dot = np.zeros(3)
+        self.q_dot = (0.0, 0.0, 0.0)
 
     def advance(self, t, h):
-        self.q, self.q_dot = self.arm.step(self.q, self.q_dot, self.finite_input("tau", 3),
-                                           self.finite_input("f_ext", 3), h, self.v["substeps"])
+        state = self.arm.advance(self.q, self.q_dot, self.finite_elements("tau", 3),
+                                 self.finite_elements("f_ext", 3), h, self.v["substeps"])
+        self.q, self.q_dot = state[:3], state[3:]
 
     def compute_outputs(self):
         self.finite_elements("tau", 3), self.finite_elements("f_ext", 3)
-        self.set_vector("q", self.q)
-        self.set_vector("q_dot", self.q_dot)
-        self.set_vector("x", self.arm.forward_kinematics(self.q))
-        self.set_vector("v", self.arm.end_effector_velocity(self.q, self.q_dot))
-        self.v["condition_number"] = self.arm.condition_number(self.q)
+        x, v, condition = self.arm.task_motion(self.q, self.q_dot)
+        self.v.update(zip(OUTPUTS, (*self.q, *self.q_dot, *x.tolist(), *v.tolist(), condition)))

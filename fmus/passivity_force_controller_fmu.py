@@ -64,7 +64,7 @@ class PassivityForceController(CosimSlave):
         for i, (name, unit) in enumerate(zip(PAYLOAD_PARAMETER_NAMES, THETA_UNITS)):
             self.output(f"theta_hat[{i + 1}]", unit, f"Payload estimate: {name}")
         self.controller = None
-        self.pending = None
+        self.measurement = self.pending = None
 
     def build_component(self):
         payload = Payload(self.v["payload_mass"], (0.0, 0.0, 0.0),
@@ -75,19 +75,31 @@ class PassivityForceController(CosimSlave):
             self.v["lambda1"], self.v["lambda2"], self.v["kD"], 0.0, self.vector("n", 3),
             self.v["dT"], mode, Gamma=self.v["Gamma"] if mode == "adaptive" else None,
             max_condition_number=self.v["max_condition_number"])
-        self.pending = None
+        self.measurement = self.pending = None
 
     def compute_outputs(self):
+        # No pending sample: advance committed the last one, and these are the outputs at
+        # t + h of its inputs, held (measured then); else the inputs set last are measured.
+        if self.pending is None and self.measurement is not None:
+            measurement = self.measurement
+        else:
+            measurement = self.measurement = self.measure()
+        output, self.pending = self.controller.sample(measurement)
+        self.v.update(zip(SAMPLE_OUTPUTS, floats(output.theta_hat) + floats(output.tau)
+                          + floats(output.e) + floats(output.Dx) + floats(output.Df)))
+
+    def measure(self):
+        """The controller's measurement of the inputs (checked: finite, and a desired pose
+        that is reachable and not at a kinematic singularity)."""
         values = self.finite_vectors(INPUTS[:-1], 3)
-        try:  # the desired pose must be reachable (and not at a kinematic singularity)
+        try:
             self.controller.arm.inverse_kinematics(values[3], max_condition=self.v[
                 "max_condition_number"])
         except ValueError as error:
             raise InvalidValue(f"input x_d at t = {self.time:.6g} s: {error}") from None
-        output, self.pending = self.controller.evaluate(*values, fd=self.finite_input("f_d"))
-        self.v.update(zip(SAMPLE_OUTPUTS, floats(output.theta_hat) + floats(output.tau)
-                          + floats(output.e) + floats(output.Dx) + floats(output.Df)))
+        return self.controller.measure(*values, fd=self.finite_input("f_d"), checked=True)
 
     def advance(self, t, h):
         self.check_sample_time(h, what="controller sample time")
         self.controller.commit(self.pending)  # the sample at t is final
+        self.pending = None

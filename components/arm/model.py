@@ -79,6 +79,12 @@ def _wrap(angle):
     return math.pi if wrapped == -math.pi else wrapped
 
 
+def _condition_number(J):
+    """2-norm condition number of the Jacobian ``J`` (``inf`` if it is singular)."""
+    singular = np.linalg.svd(J, compute_uv=False)
+    return float(singular[0] / singular[-1]) if singular[-1] > 0.0 else math.inf
+
+
 def _rot_z(angle):
     c, s = math.cos(angle), math.sin(angle)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -143,8 +149,16 @@ class AnthropomorphicArm:
 
     def condition_number(self, q) -> float:
         """2-norm condition number of ``J(q)`` (``inf`` at a singularity)."""
-        singular = np.linalg.svd(self.jacobian(q), compute_uv=False)
-        return float(singular[0] / singular[-1]) if singular[-1] > 0.0 else math.inf
+        return _condition_number(self.jacobian(q))
+
+    def task_motion(self, q, q_dot):
+        """``(x, x_dot, cond(J))`` at ``(q, q_dot)``: :meth:`forward_kinematics`,
+        :meth:`end_effector_velocity` and :meth:`condition_number` with ``J(q)`` evaluated
+        once (the same numbers)."""
+        q = _floats(q, "q")
+        J = gen.jacobian(q, self._k["jacobian"])
+        return (gen.position(q, self._k["position"]), J @ np.asarray(q_dot, dtype=float),
+                _condition_number(J))
 
     def inverse_kinematics(self, x, elbow: str = "up", shoulder: str = "front",
                            max_condition: float | None = None) -> np.ndarray:
@@ -300,11 +314,20 @@ class AnthropomorphicArm:
         saturates) but produces a spurious drift of many ``v_s`` near rest."""
         substeps = integer(substeps, "substeps")
         h = real_number(h, "h", "s", minimum=0.0, strict=True)
-        q1, q2, q3 = finite_vector(q, "q", 3, "rad").tolist()
-        v1, v2, v3 = finite_vector(q_dot, "q_dot", 3, "rad/s").tolist()
+        q = finite_vector(q, "q", 3, "rad").tolist()
+        q_dot = finite_vector(q_dot, "q_dot", 3, "rad/s").tolist()
         tau = finite_vector(tau, "tau", 3, "N m").tolist()
         f = ((0.0, 0.0, 0.0) if f_ext is None
              else finite_vector(f_ext, "f_ext", 3, "N").tolist())
+        state = self.advance(q, q_dot, tau, f, h, substeps)
+        return np.array(state[:3]), np.array(state[3:])
+
+    def advance(self, q, q_dot, tau, f_ext, h, substeps):
+        """:meth:`step` on inputs already checked (an FMU's state and its checked inputs):
+        ``q``, ``q_dot``, ``tau`` and ``f_ext`` sequences of 3 finite floats, ``h`` a finite
+        float > 0, ``substeps`` an int >= 1. Returns the new state as the tuple
+        ``(q1, q2, q3, q_dot1, q_dot2, q_dot3)`` of floats; raises as :meth:`step` does
+        for too many substeps or a state that stops being finite."""
         limit = self.substep_limit
         if h > substeps * limit:
             if h > MAX_SUBSTEPS * limit:
@@ -313,16 +336,18 @@ class AnthropomorphicArm:
                     f"{list(self._ds)}) needs {math.ceil(h / limit)} RK4 sub-steps for a "
                     f"step of {h:g} s (at most {MAX_SUBSTEPS}): lower Ds or Dv or the step")
             substeps = math.ceil(h / limit)
+        q1, q2, q3 = q
+        v1, v2, v3 = q_dot
         try:
-            state = self._rk4(q1, q2, q3, v1, v2, v3, tau, f, h / substeps, substeps)
+            state = self._rk4(q1, q2, q3, v1, v2, v3, tau, f_ext, h / substeps, substeps)
         except (ValueError, OverflowError, ZeroDivisionError):
             state = (math.nan,)
-        if not all(math.isfinite(v) for v in state):
+        if not (math.isfinite(sum(state)) or all(map(math.isfinite, state))):  # one is not
             raise FloatingPointError(
                 f"arm state is not finite after a step of {h:g} s in {substeps} substeps "
-                f"from q = {[q1, q2, q3]}, q_dot = {[v1, v2, v3]} with tau = {tau}, "
-                f"f_ext = {list(f)}")
-        return np.array(state[:3]), np.array(state[3:])
+                f"from q = {list(q)}, q_dot = {list(q_dot)} with tau = {list(tau)}, "
+                f"f_ext = {list(f_ext)}")
+        return state
 
     def _rk4(self, q1, q2, q3, v1, v2, v3, tau, f, dt, substeps):
         """``substeps`` classical RK4 steps of ``dt`` on plain floats."""

@@ -298,8 +298,10 @@ def _arm(block, u, h):
     arm, substeps, state = block.arm, block.v["substeps"], [block.q, block.q_dot]
 
     def step(t):
-        q, q_dot = state[:] = arm.step(state[0], state[1], u["tau"], u["f_ext"], h, substeps)
-        arm.forward_kinematics(q), arm.end_effector_velocity(q, q_dot), arm.condition_number(q)
+        motion = arm.advance(state[0], state[1], u["tau"].tolist(), u["f_ext"].tolist(), h,
+                             substeps)
+        q, q_dot = state[:] = motion[:3], motion[3:]
+        arm.task_motion(q, q_dot)
     return step
 
 
@@ -310,10 +312,10 @@ def _force_controller(block, u, h):
     def step(t):
         values = [u[n] for n in names]
         controller.arm.inverse_kinematics(values[3], max_condition=limit)
-        output, pending = controller.evaluate(*values, fd=u["f_d"])  # the sample at t
+        measurement = controller.measure(*values, fd=u["f_d"], checked=True)
+        output, pending = controller.sample(measurement)  # the sample at t
         controller.commit(pending)
-        controller.arm.inverse_kinematics(values[3], max_condition=limit)
-        controller.evaluate(*values, fd=u["f_d"])  # the outputs at t + h, inputs held
+        controller.sample(measurement)  # the outputs at t + h, inputs held
     return step
 
 
