@@ -12,7 +12,7 @@ is known), uncompensated (ignored) or adaptive (estimated from zero with gain ``
 from components.arm import AnthropomorphicArm as ArmModel
 from components.arm import PAYLOAD_PARAMETER_NAMES, Payload
 from components.force_control import PassivityForceController as Controller
-from fmus.block import InvalidValue, floats, vector_names
+from fmus.block import InvalidValue, vector_names
 from fmus.slave import CosimSlave
 
 THETA_UNITS = ("kg", "kg.m", "kg.m", "kg.m", "kg.m2", "kg.m2", "kg.m2", "kg.m2", "kg.m2",
@@ -85,8 +85,9 @@ class PassivityForceController(CosimSlave):
         else:
             measurement = self.measurement = self.measure()
         output, self.pending = self.controller.sample(measurement)
-        self.v.update(zip(SAMPLE_OUTPUTS, floats(output.theta_hat) + floats(output.tau)
-                          + floats(output.e) + floats(output.Dx) + floats(output.Df)))
+        self.v.update(zip(SAMPLE_OUTPUTS, (*output.theta_hat.tolist(), *output.tau.tolist(),
+                                           *output.e.tolist(), *output.Dx.tolist(),
+                                           *output.Df.tolist())))
 
     def measure(self):
         """The controller's measurement of the inputs (checked: finite, and a desired pose
