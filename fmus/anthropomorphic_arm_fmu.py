@@ -10,12 +10,13 @@ regularised static friction needs them).
 """
 from components.arm import AnthropomorphicArm as ArmModel
 from components.arm import ArmParameters, Payload
-from fmus.block import vector_names
+from fmus.block import vector_names, writer
 from fmus.slave import CosimSlave
 
 #: The outputs, in the order compute_outputs writes them.
 OUTPUTS = sum((vector_names(name, 3) for name in ("q", "q_dot", "x", "v")),
               ()) + ("condition_number",)
+WRITE_OUTPUTS = writer(OUTPUTS)
 
 
 class AnthropomorphicArm(CosimSlave):
@@ -68,4 +69,4 @@ class AnthropomorphicArm(CosimSlave):
     def compute_outputs(self):
         self.finite_elements("tau", 3), self.finite_elements("f_ext", 3)
         x, v, condition = self.arm.task_motion(self.q, self.q_dot)
-        self.v.update(zip(OUTPUTS, (*self.q, *self.q_dot, *x.tolist(), *v.tolist(), condition)))
+        WRITE_OUTPUTS(self.v, (*self.q, *self.q_dot, *x.tolist(), *v.tolist(), condition))

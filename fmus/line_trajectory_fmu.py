@@ -9,7 +9,7 @@ energy the source delivers.
 from components.line_trajectory import (CubicProfile, LineTrajectory as LineModel,
                                         PolynomialProfile, TrapezoidalProfile,
                                         VirtualEnergyMeter)
-from fmus.block import vector_names
+from fmus.block import vector_names, writer
 from fmus.slave import CosimSlave
 
 CUBIC, TRAPEZOIDAL, POLYNOMIAL = 1, 2, 3
@@ -18,6 +18,7 @@ COORDINATES = 3
 #: The outputs, in the order of :meth:`LineTrajectory.compute_outputs`' values.
 OUTPUTS = sum((vector_names(name, COORDINATES) for name in ("x_d", "v_d", "a_d", "j_d")),
               ()) + ("s", "s_dot", "virtual_power", "virtual_energy")
+WRITE_OUTPUTS = writer(OUTPUTS)
 
 
 class LineTrajectory(CosimSlave):
@@ -86,9 +87,9 @@ class LineTrajectory(CosimSlave):
     def compute_outputs(self):
         x_d, v_d, a_d, j_d, path = self._motion_at(self.time)
         power = self.meter.power(self.finite_elements("f_fb", COORDINATES), v_d)
-        self.v.update(zip(OUTPUTS, [*x_d.tolist(), *v_d.tolist(), *a_d.tolist(), *j_d.tolist(),
-                                    float(path[0]), float(path[1]), power,
-                                    self.meter.energy]))  # float arrays
+        WRITE_OUTPUTS(self.v, (*x_d.tolist(), *v_d.tolist(), *a_d.tolist(), *j_d.tolist(),
+                               float(path[0]), float(path[1]), power,
+                               self.meter.energy))  # float arrays
 
     def advance(self, t, h):
         # x_d at t: the one evaluated at the end of the last step if t is that time (not

@@ -12,7 +12,7 @@ is known), uncompensated (ignored) or adaptive (estimated from zero with gain ``
 from components.arm import AnthropomorphicArm as ArmModel
 from components.arm import PAYLOAD_PARAMETER_NAMES, Payload
 from components.force_control import PassivityForceController as Controller
-from fmus.block import InvalidValue, vector_names
+from fmus.block import InvalidValue, vector_names, writer
 from fmus.slave import CosimSlave
 
 THETA_UNITS = ("kg", "kg.m", "kg.m", "kg.m", "kg.m2", "kg.m2", "kg.m2", "kg.m2", "kg.m2",
@@ -22,6 +22,7 @@ INPUTS = ("q", "q_dot", "f") + tuple(name for name, _ in MOTION) + ("f_d",)
 #: The outputs of a sample, in the order compute_outputs writes them.
 SAMPLE_OUTPUTS = sum((vector_names(name, 3) for name in ("tau", "e", "Dx", "Df")),
                      vector_names("theta_hat", len(PAYLOAD_PARAMETER_NAMES)))
+WRITE_SAMPLE_OUTPUTS = writer(SAMPLE_OUTPUTS)
 
 
 class PassivityForceController(CosimSlave):
@@ -85,9 +86,9 @@ class PassivityForceController(CosimSlave):
         else:
             measurement = self.measurement = self.measure()
         output, self.pending = self.controller.sample(measurement)
-        self.v.update(zip(SAMPLE_OUTPUTS, (*output.theta_hat.tolist(), *output.tau.tolist(),
-                                           *output.e.tolist(), *output.Dx.tolist(),
-                                           *output.Df.tolist())))
+        WRITE_SAMPLE_OUTPUTS(self.v, (*output.theta_hat.tolist(), *output.tau.tolist(),
+                                      *output.e.tolist(), *output.Dx.tolist(),
+                                      *output.Df.tolist()))
 
     def measure(self):
         """The controller's measurement of the inputs (checked: finite, and a desired pose
