@@ -410,45 +410,54 @@ def measure(fmi_versions, batch_us: float, repeats: int, names=None) -> dict:
     """Every figure of the report: per FMI version the floor, per FMU its numerics, its
     adapter's Python, its cost and the floor at its load in each version, the runs of
     each FMU's figures interleaved (so that a change of the machine's load shifts them
-    alike)."""
+    alike). The floor's runs are interleaved with every FMU's, and its figure is the
+    least of them (a single disturbed measurement of it would skew every ratio)."""
     load = os.getloadavg()
     names = list(fmus.FMU_SCRIPTS) if names is None else names
     paths = {version: ensure_fmus(names, fmi_version=version) for version in fmi_versions}
-    rows = []
+    measured = []
     with tempfile.TemporaryDirectory() as folder:
         folder = Path(folder)
         noop = {2: build_noop, 3: build_noop3}
-        floors, loaded, work = {}, {}, {}
+        floor, loaded, work = {}, {}, {}
         for version in fmi_versions:
             (folder / f"fmi{version}").mkdir()
-            floors[version] = best_of([FmiSteps(noop[version](folder / f"fmi{version}"),
-                                                "Noop")], repeats, batch_us)[0]
+            floor[version] = FmiSteps(noop[version](folder / f"fmi{version}"), "Noop")
             module, text = LOADED_NOOP[version]
             loaded[version] = FmiSteps(build_script(folder / module, module, text, version),
                                        "Noop")
             work[version] = sys.modules[module]  # the loaded FMU's slave module
+        kept = tuple(loaded.values()) + tuple(floor.values())
         try:
             for name in names:
                 for version in fmi_versions:
                     work[version].WORK = NumericsSteps(name).next
-                numerics, python, *costs = best_of(
+                numerics, python, *rest = best_of(
                     [NumericsSteps(name), PythonSteps(name)]
                     + [FmiSteps(paths[version][name], name) for version in fmi_versions]
-                    + [loaded[version] for version in fmi_versions], repeats, batch_us,
-                    keep=tuple(loaded.values()))
-                for version, cost, at_load in zip(fmi_versions, costs, costs[len(fmi_versions):]):
-                    ratio = (cost - numerics) / floors[version]
-                    rows.append({"fmu": name, "fmi": f"{version}.0", "floor_us": floors[version],
-                                 "numerics_us": numerics, "python_us": python, "cost_us": cost,
-                                 "ratio": ratio, "pass": ratio <= LIMIT,
-                                 "loaded_us": at_load, "floor_at_load_us": at_load - numerics,
-                                 "literal_feasible": at_load - numerics <= LIMIT * floors[version],
-                                 "over_loaded_us": cost - at_load,
-                                 "ratio_loaded": 1.0 + (cost - at_load) / floors[version],
-                                 "pass_loaded": 1.0 + (cost - at_load) / floors[version] <= LIMIT})
+                    + [loaded[version] for version in fmi_versions]
+                    + [floor[version] for version in fmi_versions], repeats, batch_us,
+                    keep=kept)
+                count = len(fmi_versions)
+                measured.append((name, numerics, python, rest[:count], rest[count:2 * count],
+                                 rest[2 * count:]))
         finally:
-            for runner in loaded.values():
+            for runner in kept:
                 runner.close()
+    floors = {version: min(row[5][i] for row in measured)
+              for i, version in enumerate(fmi_versions)}
+    rows = []
+    for name, numerics, python, costs, at_loads, _ in measured:
+        for version, cost, at_load in zip(fmi_versions, costs, at_loads):
+            ratio = (cost - numerics) / floors[version]
+            ratio_loaded = 1.0 + (cost - at_load) / floors[version]
+            rows.append({"fmu": name, "fmi": f"{version}.0", "floor_us": floors[version],
+                         "numerics_us": numerics, "python_us": python, "cost_us": cost,
+                         "ratio": ratio, "pass": ratio <= LIMIT,
+                         "loaded_us": at_load, "floor_at_load_us": at_load - numerics,
+                         "literal_feasible": at_load - numerics <= LIMIT * floors[version],
+                         "over_loaded_us": cost - at_load, "ratio_loaded": ratio_loaded,
+                         "pass_loaded": ratio_loaded <= LIMIT})
     return {"machine": {"cpu": _cpu(), "cores": os.cpu_count(), "python": platform.python_version(),
                         "load_before": load, "load_after": None},
             "batch_us": batch_us, "repeats": repeats, "limit": LIMIT, "rows": rows}
