@@ -725,6 +725,22 @@ class CosimBlock:
                 self._fail(call, error)
                 return
 
+    @staticmethod
+    def _batch(references, batches: dict, names_of: Dict[int, str], make: Callable) -> tuple:
+        """A host's list of value references (a copy, to compare the next call's with) and
+        its reader or writer (``make`` of the names ``names_of`` gives them), kept in
+        ``batches``; :data:`MIXED` for an empty list, one with a reference ``names_of``
+        does not name, or one beyond the :data:`BATCHES_KEPT` (the general path)."""
+        key = tuple(references)
+        made = batches.get(key)
+        if made is None:
+            names = [names_of.get(reference) for reference in key]
+            kept = len(batches) < BATCHES_KEPT
+            made = MIXED if None in names or not names or not kept else make(names)
+            if kept:
+                batches[key] = made
+        return list(references), made
+
     def _get_reals(self, references) -> List[float]:
         """The values of the real variables ``references`` (see :meth:`_get_values`).
 
@@ -733,21 +749,15 @@ class CosimBlock:
         :attr:`v` (numbers: the floats the library set, the outputs that passed the
         finiteness check of :meth:`_evaluate_outputs`; the FMI library reads each with
         ``PyFloat_AsDouble``, which is ``float()``); a list with a reference of no real
-        variable in :attr:`v` (FMI 3.0's ``time``, a wrong reference) takes the general
-        path.
+        variable in :attr:`v` (FMI 3.0's ``time``, a wrong reference), an empty list or
+        one beyond the :data:`BATCHES_KEPT` takes the general path.
         """
         if self._outputs_stale and self.failure is None:
             self._guarded(f"{self.FMI}{self.GET_REAL}", self._refresh)
         last, read = self._last_get
         if type(references) is not list or references != last:
-            key = tuple(references)
-            read = self._readers.get(key)
-            if read is None:
-                names = [self._real_names.get(reference) for reference in key]
-                read = MIXED if None in names else reader(names)
-                if len(self._readers) < BATCHES_KEPT:
-                    self._readers[key] = read
-            self._last_get = (list(references), read)
+            self._last_get = last, read = self._batch(references, self._readers,
+                                                      self._real_names, reader)
         if read is MIXED:
             return self._get_values("real", self.GET_REAL, references, "real")
         return list(read(self.v))
@@ -763,15 +773,8 @@ class CosimBlock:
         """
         last, write = self._last_set
         if type(references) is not list or references != last:
-            key = tuple(references)
-            write = self._writers.get(key)
-            if write is None:
-                names = [self._input_names.get(reference) for reference in key]
-                kept = len(self._writers) < BATCHES_KEPT  # else the general path
-                write = MIXED if None in names or not names or not kept else writer(names)
-                if kept:
-                    self._writers[key] = write
-            self._last_set = (list(references), write)
+            self._last_set = last, write = self._batch(references, self._writers,
+                                                       self._input_names, writer)
         if write is MIXED or self._mode == TERMINATED or len(values) != len(references):
             self._set_values("real", self.SET_REAL, references, values, "real")
             return
