@@ -95,6 +95,7 @@ import json
 import math
 import pickle
 from functools import lru_cache
+from itertools import chain
 from operator import itemgetter
 from typing import Callable, Dict, Iterable, List, Optional, Sequence
 
@@ -236,6 +237,17 @@ def max_abs(values: np.ndarray) -> float:
     if math.isfinite(sum(elements)):
         return max(map(abs, elements))
     return float(np.max(np.abs(values)))
+
+
+def beyond(limit: float, bounded: list, *others: list) -> bool:
+    """True if an element of the lists ``bounded`` and ``others`` is not finite, or an
+    element of ``bounded`` exceeds ``limit`` in magnitude (the divergence guards of the
+    plants and the inverse dynamics; by the sum of the elements first, as
+    :func:`all_finite` does: only if it is not finite is each looked at)."""
+    if math.isfinite(sum(bounded) + sum(map(sum, others))):
+        return max(map(abs, bounded)) > limit
+    return not all(map(math.isfinite, chain(bounded, *others))) or \
+        max(map(abs, bounded)) > limit
 
 
 #: The most value-reference lists whose names a block keeps for the batched get and set

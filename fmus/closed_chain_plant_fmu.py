@@ -14,7 +14,6 @@ zero length, where ``zeta2 = 0`` is a drive singularity); ``out_of_stroke`` is 1
 leg is outside its stroke, and with ``stroke_error = on`` the step that takes a leg out of
 it fails instead (the state of the step is not taken).
 """
-import math
 
 import numpy as np
 
@@ -22,7 +21,7 @@ from components.closed_chain.forward_dynamics import ConstrainedDynamics
 from fmus.closed_chain_ports import (ACTUATOR_UNITS, JOINT_UNITS, RATE_UNITS, build_mechanism,
                                      declare_actuator_ports, declare_mechanism_parameters,
                                      rate_names)
-from fmus.block import InvalidValue, all_finite, max_abs
+from fmus.block import InvalidValue, beyond, max_abs
 from fmus.slave import CosimSlave
 
 
@@ -104,12 +103,7 @@ class ClosedChainPlant(CosimSlave):
                                         substeps=self.v["substeps"])
         positions, rates = eta.tolist(), eta_d.tolist()
         max_speed = self.v["max_speed"]
-        # All finite if their sum is (else, or if it overflows, each is looked at).
-        if math.isfinite(sum(positions) + sum(rates)):
-            diverged = max(map(abs, rates)) > max_speed
-        else:
-            diverged = not (all_finite(eta) and all_finite(eta_d)) or max_abs(eta_d) > max_speed
-        if diverged:
+        if beyond(max_speed, rates, positions):
             raise InvalidValue(
                 f"the motion diverged in the step from t = {t:.6g} s (joint rates "
                 f"{np.round(eta_d, 3).tolist()} exceed max_speed = {max_speed:g}); "

@@ -22,7 +22,6 @@ five-bar: ``[1]`` is ``sin(theta1 + theta3 - theta2 - theta4) = 0`` (the band ha
 stretched alignment), ``[2]`` stays 0. A flag with ``in_band = 0`` is a singularity the
 modified equation does not cover.
 """
-import math
 
 import numpy as np
 
@@ -30,7 +29,7 @@ from components.closed_chain.inverse_dynamics import inverse_dynamics
 from fmus.closed_chain_ports import (ACTUATOR_UNITS, SINGULARITY_COUNT, build_mechanism,
                                      declare_actuator_ports, declare_mechanism_parameters,
                                      declare_singularity_ports, rate_names)
-from fmus.block import InvalidValue, all_finite, vector_names, vectors_reader
+from fmus.block import InvalidValue, beyond, vector_names
 from fmus.slave import CosimSlave
 
 DESIRED = (("x_d", "m"), ("v_d", "m/s"), ("a_d", "m/s2"), ("j_d", "m/s3"))
@@ -97,9 +96,7 @@ class SingularityRobustID(CosimSlave):
     def _desired_motion(self) -> np.ndarray:
         """The inputs x_d, v_d, a_d, j_d as the rows of the task motion (the 2-RPR's with
         the platform orientation phi, its rates zero), refusing NaN and Inf."""
-        x = vectors_reader(DESIRED_NAMES, 2)(self.v)
-        if not math.isfinite(sum(x)):  # one is not (or the sum overflows)
-            self.finite_vectors(DESIRED_NAMES, 2)  # refuses the first that is not finite
+        x = self.finite_vector_elements(DESIRED_NAMES, 2)
         if len(self.mechanism.task_names) == 3:
             x = (x[0], x[1], self.v["phi"], x[2], x[3], 0.0, x[4], x[5], 0.0, x[6], x[7], 0.0)
         return np.array(x).reshape(len(DESIRED), -1)
@@ -110,13 +107,7 @@ class SingularityRobustID(CosimSlave):
         result = inverse_dynamics(mech, *motion, eps=self.v["eps"], mode=self.v["mode"])
         limit = self.v["force_limit"]
         T, lambda_ = result.T.tolist(), result.lambda_.tolist()
-        # All finite if their sum is (else, or if it overflows, each is looked at).
-        if math.isfinite(sum(T) + sum(lambda_)):
-            refused = max(map(abs, T)) > limit
-        else:
-            refused = not (all_finite(result.T) and all_finite(result.lambda_)) or \
-                max(map(abs, T)) > limit
-        if refused:
+        if beyond(limit, T, lambda_):
             forces = dict(zip(mech.actuator_names, result.T))
             worst = max(forces, key=lambda n: abs(forces[n]))
             detected = [s.condition for s, flag in zip(mech.drive_singularities, result.singular)
